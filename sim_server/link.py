@@ -54,6 +54,7 @@ class KrcLink:
         self.await_seen = False
         #: lockstep: simulated time each measurement (by sendSeqCount) left the injector
         self.released_at = np.zeros(1 << 16)
+        self._slice_s = cfg.wait_slice_s
 
     @staticmethod
     def _bind(cfg: SimulatorConfig) -> socket.socket:
@@ -164,8 +165,11 @@ class KrcLink:
             self._deliver(n, due if use_due_time else now_s, handler)
 
     def wait_readable(self, timeout_s: float) -> bool:
-        """Block until a datagram is queued or ``timeout_s`` passes (select: microsecond timeouts)."""
+        """Block until a datagram is queued or ``timeout_s`` passes (select: microsecond timeouts),
+        at most ``wait_slice_s`` at a time (the callers wait again until their deadline)."""
         if timeout_s <= 0.0:
             return False
+        if 0.0 < self._slice_s < timeout_s:
+            timeout_s = self._slice_s
         r, _, _ = select.select((self.sock,), (), (), timeout_s)
         return bool(r)

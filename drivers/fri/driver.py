@@ -2,9 +2,10 @@
 
 One cycle (the KRC is the clock):
 
-- ``read`` blocks in ``poll`` (never longer than ``receive_timeout_s``), then drains the socket
-  without blocking. Every datagram is checked: source address, size, datagramId, packetSize,
-  enums, finiteness (rejects are counted by reason), then its ``sendSeqCount`` is compared with
+- ``read`` blocks until a datagram is queued (never longer than ``receive_timeout_s``, in
+  ``wait_slice_s`` slices when that is set), then drains the socket without blocking. Every
+  datagram is checked: source address, size, datagramId, packetSize, enums, finiteness
+  (rejects are counted by reason), then its ``sendSeqCount`` is compared with
   the newest accepted one modulo 2^16. Older and duplicate datagrams are dropped; of several newer
   ones only the newest is kept (the others are ``drained_stale``). Sequence order, not arrival
   order, decides "newest", so a reordered old datagram can never replace newer state or get a
@@ -121,6 +122,8 @@ class FriDriver(Driver):
         self._scratch = RobotState()  # activate/deactivate read into it
         self._sock: socket.socket | None = None
         self._poller: Any = None
+        self._select_fds: tuple = ()
+        self._slice_ns = 0
         self._krc_ip = ""
         self._local_address: tuple[str, int] | None = None
 
@@ -167,6 +170,9 @@ class FriDriver(Driver):
         self._local_address = sock.getsockname()
         self._poller = select.poll()
         self._poller.register(sock, select.POLLIN)
+        self._select_fds = (sock,)
+        # select() cannot watch descriptors >= FD_SETSIZE (1024): then the millisecond poll
+        self._slice_ns = int(cfg.wait_slice_s * 1e9) if sock.fileno() < 1024 else 0
 
     def _on_activate(self, mode: CommandMode, timeout_s: float) -> None:
         target = ControlStrategy(int(mode))
@@ -296,7 +302,15 @@ class FriDriver(Driver):
             if remaining_ns <= 0:
                 self.stats.timeouts += 1
                 return ReadStatus.REJECTED if rejected else ReadStatus.TIMEOUT
-            poller.poll(math.ceil(remaining_ns / 1e6))
+            self._wait(remaining_ns)
+
+    def _wait(self, remaining_ns: int) -> None:
+        """Block until the socket is readable, at most ``remaining_ns`` and at most one wait slice."""
+        if self._slice_ns > 0:
+            # select: microsecond timeouts (poll rounds up to milliseconds)
+            select.select(self._select_fds, (), (), min(remaining_ns, self._slice_ns) * 1e-9)
+        else:
+            self._poller.poll(math.ceil(remaining_ns / 1e6))
 
     def _drain(self) -> tuple[bool, bool]:
         """Read every queued datagram; keep the newest valid one as candidate. (found, any rejected)."""

@@ -29,6 +29,12 @@ class FriDriverConfig:
         "ok", doc="link quality the KRC must report before the driver asks the KRL program to start command mode"
     )
     receive_timeout_s: float = param(0.02, lo=0.001, hi=1.0, unit="s", doc="longest a read may block")
+    wait_slice_s: float = param(
+        0.0, lo=0.0, hi=0.01, unit="s",
+        doc="> 0: a read blocks in select() slices this long (microsecond timeouts) until a measurement arrives, meant for VMs whose "
+        "hypervisor halts idle virtual CPUs; 0 (default): one poll() with a millisecond timeout. On the 2-core dev VM 0.1 ms slices "
+        "showed no gain in answer rate (0.85-0.89 against 0.82-0.91)",
+    )
     activate_timeout_s: float = param(15.0, lo=0.1, hi=120.0, unit="s")
     hold_stiffness_nm_rad: float = param(1000.0, lo=0.0, hi=5000.0, unit="Nm/rad", doc="joint stiffness of a safe hold")
     hold_damping: float = param(0.7, lo=0.0, hi=1.0, doc="normalized joint damping of a safe hold")

@@ -91,6 +91,11 @@ class SimulatorConfig:
     resync_lateness_cycles: float = param(
         0.5, lo=0.1, hi=100.0, unit="cycles", doc="realtime: a measurement this late moves the time base instead of being followed by a catch-up burst"
     )
+    wait_slice_s: float = param(
+        0.0, lo=0.0, hi=0.01, unit="s",
+        doc="> 0: longest single blocking wait (the loop waits again until its deadline or the answer), meant for VMs whose "
+        "hypervisor halts idle virtual CPUs; 0 (default): one wait to the deadline. On the 2-core dev VM 0.1 ms slices showed no gain",
+    )
     # ---- addressing -------------------------------------------------------------------------
     remote_host: str = param("127.0.0.1", doc="where the FRI remote listens; answers are accepted only from this address")
     remote_port: int = param(49938, lo=1, hi=65535)

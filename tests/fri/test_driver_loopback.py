@@ -534,3 +534,25 @@ def test_robot_time_is_cycle_exact_despite_the_float32_timestamp(driver: FriDriv
     np.testing.assert_allclose(np.delete(steps, 19), 0.001, atol=1e-9)
     assert steps[19] == pytest.approx(0.002, abs=1e-9)
     assert abs(times[0] - 3600.0) < 0.01  # anchored to the KRC clock
+
+
+def test_sliced_waits_read_a_late_measurement_and_keep_the_timeout() -> None:
+    """wait_slice_s > 0: many short select() waits, same contract as one poll()."""
+    import threading
+    import time
+
+    d = make_driver(wait_slice_s=0.0002)
+    k = FakeKrc(remote_port=d.local_address[1])
+    try:
+        state = RobotState()
+        timer = threading.Timer(0.01, k.send)  # arrives after ~50 slices
+        timer.start()
+        assert d.read(state, 1.0) is ReadStatus.OK
+        timer.join()
+        assert d.link_stats()["accepted"] == 1
+        t0 = time.monotonic()
+        assert d.read(state, 0.03) is ReadStatus.TIMEOUT
+        assert time.monotonic() - t0 >= 0.03
+    finally:
+        k.close()
+        d.close()

@@ -18,11 +18,22 @@ def _scripted_run(faults: FaultConfig, seed: int, cycles: int = 800) -> tuple[di
     with RawSimThread(mailbox="stanford", initial_strategy="joint_impedance", faults=faults, seed=seed) as sim:
         r = sim.remote
         trace = []
-        for _ in range(cycles):
+        for i in range(cycles):
             m = r.recv()
             trace.append(m.send_seq_count * 10 + m.state)
+            if i == cycles - 1:
+                # the server is waiting for this answer: it sees the stop at the same cycle in every run
+                sim.server.request_stop()
             r.answer(JI, {15: 30, 16: 10}, jnt_stiffness=np.full(7, 300.0), jnt_damping=np.full(7, 0.7))
-    return sim.summary, trace
+        r.sock.settimeout(0.05)
+        while sim.summary is None and sim.error is None:  # answer the shutdown cycles too
+            try:
+                r.recv()
+            except TimeoutError:
+                continue
+            r.answer(JI, {15: 30, 16: 10}, jnt_stiffness=np.full(7, 300.0), jnt_damping=np.full(7, 0.7))
+        summary = sim.stop()
+    return summary, trace
 
 
 def test_loss_duplicates_and_reordering_are_counted_and_seeded():
