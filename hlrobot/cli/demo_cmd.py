@@ -19,8 +19,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--task", default="T1", help="task of the config's tasks file (default T1)")
     p.add_argument("--obstacles", default="paper", help="obstacle scene (default: paper)")
     p.add_argument("--out", type=Path, default=Path("out/demo"), help="output folder for demo.json and figures (default out/demo)")
-    p.add_argument("--timing", choices=["realtime", "lockstep"], help="override the emulator's timing (lockstep: deterministic, for tests)")
-    p.add_argument("--quick", action="store_true", help="shorter run for tests: lockstep timing, no settle time, no figures")
+    p.add_argument(
+        "--timing", choices=["lockstep", "realtime"], default="lockstep",
+        help="emulator timing (default lockstep: the same FRI exchange in simulated time, each cycle waits for the runtime's "
+        "answer, so the result does not depend on this host's load; realtime: the emulator keeps a wall-clock 1 kHz "
+        "like the KRC, which needs a host that holds it, see `hlrobot bench loop`)",
+    )
+    p.add_argument("--quick", action="store_true", help="shorter run for tests: no settle time, no figures")
     p.add_argument("--no-plots", action="store_true", help="skip the figures")
     p.add_argument("--json", type=Path, help="also write the result JSON here")
     p.set_defaults(func=_run)
@@ -33,7 +38,7 @@ def _run(args: argparse.Namespace) -> int:
 
     opts = DemoOptions(
         config=args.config, task=args.task, scene=args.obstacles, out_dir=args.out,
-        timing="lockstep" if args.quick and args.timing is None else args.timing,
+        timing=args.timing,
         plots=not (args.no_plots or args.quick), settle_s=0.0 if args.quick else 0.5,
     )
     result = run_demo(opts)
@@ -42,7 +47,8 @@ def _run(args: argparse.Namespace) -> int:
     krc = result["link"].get("krc") or {}
     print(f"  {'link (KRC report at the end)':<32}  quality {krc.get('quality')}, answer rate {krc.get('answer_rate')}")
     print(f"  {'planning time':<32}  {result['plan']['solve_time_s']:.2f} s ({result['plan']['components_enrolled']} fPCs)")
-    print(f"  {'robot clearance to the scene':<32}  {result['robot_clearance_m']}")
+    clearance = result["robot_clearance_m"]
+    print(f"  {'robot clearance to the scene':<32}  {'-' if clearance is None else f'{clearance:.3f} m'}")
     print("\ntargets:")
     print(format_targets(result))
     if args.json:

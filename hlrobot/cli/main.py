@@ -60,6 +60,27 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"hlrobot {args.command}: interrupted", file=sys.stderr)
         return 130
+    except RuntimeError as exc:
+        if not _is_operational(exc):
+            raise  # a bug: keep the traceback
+        print(f"hlrobot {args.command}: {exc}", file=sys.stderr)
+        if "quality" in str(exc) or "missing answers" in str(exc):
+            print(
+                "  the FRI link lost quality: this host could not hold the emulator's realtime cycle "
+                "(see `hlrobot bench loop`); `--timing lockstep` runs the same controller over FRI in simulated time",
+                file=sys.stderr,
+            )
+        return 1
+
+
+def _is_operational(exc: BaseException) -> bool:
+    """Failures of the robot or its link (typed by cause), reported without a traceback."""
+    types = []
+    for module, name in (("hlrobot.driver.errors", "DriverError"), ("hlrobot.app.execute", "ExecutionError")):
+        mod = sys.modules.get(module)  # not imported: cannot have been raised
+        if mod is not None:
+            types.append(getattr(mod, name))
+    return isinstance(exc, tuple(types))
 
 
 if __name__ == "__main__":  # pragma: no cover

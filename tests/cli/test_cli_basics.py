@@ -69,3 +69,26 @@ def test_model_export_writes_an_mjcf_that_mujoco_compiles(tmp_path):
     out = tmp_path / "lwr.xml"
     assert main(["model", "export", "--format", "mjcf", "--mount", "anthropomorphic", "--out", str(out)]) == 0
     assert mujoco.MjModel.from_xml_path(str(out)).nq == 7
+
+
+def test_a_link_failure_is_reported_without_a_traceback_and_a_bug_keeps_it(monkeypatch, capsys, tmp_path) -> None:
+    import pytest
+
+    import hlrobot.cli.config_cmd as config_cmd
+    from hlrobot.cli.main import main
+    from hlrobot.driver.errors import ActivationError
+
+    def link_lost(args):
+        raise ActivationError("the KRC did not enter CMD: link quality BAD")
+
+    monkeypatch.setattr(config_cmd, "_check", link_lost)
+    assert main(["config", "check", str(tmp_path / "x.yaml")]) == 1
+    err = capsys.readouterr().err
+    assert "hlrobot config: the KRC did not enter CMD" in err and "--timing lockstep" in err and "Traceback" not in err
+
+    def bug(args):
+        raise RuntimeError("internal")
+
+    monkeypatch.setattr(config_cmd, "_check", bug)
+    with pytest.raises(RuntimeError, match="internal"):
+        main(["config", "check", str(tmp_path / "x.yaml")])
