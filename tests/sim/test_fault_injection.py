@@ -14,8 +14,9 @@ JI = int(CmdFlag.JNTPOS | CmdFlag.JNTTRQ | CmdFlag.JNTSTIFF | CmdFlag.JNTDAMP)
 
 
 def _scripted_run(faults: FaultConfig, seed: int, cycles: int = 800) -> tuple[dict, list[int]]:
-    """A deterministic remote that answers every measurement it gets (never blocking long)."""
-    with RawSimThread(mailbox="stanford", initial_strategy="joint_impedance", faults=faults, seed=seed) as sim:
+    """A deterministic remote that answers every measurement it gets (never blocking long), then goes quiet."""
+    # the shutdown cycles wait once for an answer that never comes: keep that wait short
+    with RawSimThread(mailbox="stanford", initial_strategy="joint_impedance", faults=faults, seed=seed, lockstep_answer_timeout_s=0.5) as sim:
         r = sim.remote
         trace = []
         for i in range(cycles):
@@ -25,14 +26,7 @@ def _scripted_run(faults: FaultConfig, seed: int, cycles: int = 800) -> tuple[di
                 # the server is waiting for this answer: it sees the stop at the same cycle in every run
                 sim.server.request_stop()
             r.answer(JI, {15: 30, 16: 10}, jnt_stiffness=np.full(7, 300.0), jnt_damping=np.full(7, 0.7))
-        r.sock.settimeout(0.05)
-        while sim.summary is None and sim.error is None:  # answer the shutdown cycles too
-            try:
-                r.recv()
-            except TimeoutError:
-                continue
-            r.answer(JI, {15: 30, 16: 10}, jnt_stiffness=np.full(7, 300.0), jnt_damping=np.full(7, 0.7))
-        summary = sim.stop()
+        summary = sim.stop()  # no answers after the stop: nothing left to timing
     return summary, trace
 
 
