@@ -1,7 +1,8 @@
 """`hlrobot bench loop`: the runtime against the emulator in realtime mode at 1 kHz.
 
 For ``duration_s`` of robot time the full Eq. 9 controller tracks the standard test motion
-back and forth (2 s each way). Reported: the KRC's answer rate and the quality it rated the
+back and forth (2 s each way). A host that cannot hold the cycle well enough for the KRC to
+grant command mode gets a report too (``reached_cmd`` false, what the link did meanwhile). Reported: the KRC's answer rate and the quality it rated the
 link, the runtime's controller compute time and read-to-write latency (p50 / p99 / max), the
 measurement period seen by the runtime, watchdog trips, and the machine.
 """
@@ -18,6 +19,7 @@ from hlrobot.app.machine import machine_info
 from hlrobot.app.session import robot_session, with_simulator_timing
 from hlrobot.app.standard_motion import standard_motion
 from hlrobot.config import load_app_config
+from hlrobot.driver.errors import ActivationError
 from hlrobot.model.arm_model import ArmModel
 from hlrobot.runtime.loop import MotionStatus
 
@@ -32,26 +34,16 @@ def run_loop_benchmark(
     before = machine_info()
     motions: list[dict] = []
     t_wall0 = time.monotonic()
-    with robot_session(cfg, with_sim=True) as s:
+    activation_error = None
+    with robot_session(cfg, with_sim=True, activate=False) as s:
         loop, model = s.loop, s.runtime.model
-        loop.run(max_cycles=5)
-        t0 = loop.state.t_s
-        q_start = loop.state.q_rad.copy()
-        # trajectories are built off the loop thread (~20 ms each: the robot falls back to MON
-        # after 10 missed answers, the watchdog trips after 5) with a model of their own
-        # (the loop's Pinocchio data is in use by the controller)
-        traj_model = loop.run_while(lambda: ArmModel(model.description, model.T_world_base, model.T_parent_tool))
-        reverse = False
-        while loop.state.t_s - t0 < duration_s:
-            q_from = q_start if not reverse else loop.state.q_rad.copy()
-            traj = loop.run_while(lambda: standard_motion(traj_model, q_from, reverse=reverse, ee_frame=cfg.robot.ee_frame))
-            res = execute(loop, traj, s.approach_controller, settle_s=0.0, ee_frame=cfg.robot.ee_frame)
-            motions.append({"status": res.motion.status.value, "reason": res.motion.reason})
-            if res.motion.status is not MotionStatus.COMPLETED:
-                break
-            reverse = not reverse
-            if progress:
-                progress(min(1.0, (loop.state.t_s - t0) / duration_s))
+        try:
+            loop.activate(cfg.driver.fri.activate_timeout_s)
+        except ActivationError as exc:
+            # a host that cannot hold the cycle for quality OK: report what the link did meanwhile
+            activation_error = str(exc).split(" (")[0]
+        else:
+            _run_motions(loop, model, cfg, s, duration_s, motions, progress)
         timing = loop.timing.summary()
         link = s.runtime.driver.link_stats()
         watchdog_trips = loop.watchdog.trips
@@ -63,6 +55,8 @@ def run_loop_benchmark(
         "benchmark": "loop",
         "duration_s": duration_s,
         "wall_s": round(time.monotonic() - t_wall0, 2),
+        "reached_cmd": activation_error is None,
+        "activation_error": activation_error,
         "motions": len(motions),
         "motions_completed": sum(m["status"] == "completed" for m in motions),
         "answer_rate": sim_link.get("answer_rate"),
@@ -70,9 +64,31 @@ def run_loop_benchmark(
         "quality_cycles": cmd_quality,
         "quality_reached": max(cmd_quality, key=lambda k: ["UNACCEPTABLE", "BAD", "OK", "PERFECT"].index(k)) if cmd_quality else None,
         "emulator_overruns": summary.get("pacing", {}).get("overruns") if isinstance(summary.get("pacing"), dict) else summary.get("overruns"),
+        "emulator_period_jitter_us": (summary.get("pacing") or {}).get("period_jitter") if isinstance(summary.get("pacing"), dict) else None,
         "runtime_timing_us": timing,
         "driver": {k: link.get(k) for k in ("accepted", "answered", "seq_gaps", "duplicates", "rejects_total", "timeouts")},
         "watchdog_trips": watchdog_trips,
         "fallbacks": summary.get("fallbacks"),
         "machine": before,
     }
+
+
+def _run_motions(loop, model, cfg, s, duration_s: float, motions: list[dict], progress) -> None:
+    loop.run(max_cycles=5)
+    t0 = loop.state.t_s
+    q_start = loop.state.q_rad.copy()
+    # trajectories are built off the loop thread (~20 ms each: the robot falls back to MON
+    # after 10 missed answers, the watchdog trips after 5) with a model of their own
+    # (the loop's Pinocchio data is in use by the controller)
+    traj_model = loop.run_while(lambda: ArmModel(model.description, model.T_world_base, model.T_parent_tool))
+    reverse = False
+    while loop.state.t_s - t0 < duration_s:
+        q_from = q_start if not reverse else loop.state.q_rad.copy()
+        traj = loop.run_while(lambda: standard_motion(traj_model, q_from, reverse=reverse, ee_frame=cfg.robot.ee_frame))
+        res = execute(loop, traj, s.approach_controller, settle_s=0.0, ee_frame=cfg.robot.ee_frame)
+        motions.append({"status": res.motion.status.value, "reason": res.motion.reason})
+        if res.motion.status is not MotionStatus.COMPLETED:
+            break
+        reverse = not reverse
+        if progress:
+            progress(min(1.0, (loop.state.t_s - t0) / duration_s))

@@ -30,10 +30,10 @@ class FriDriverConfig:
     )
     receive_timeout_s: float = param(0.02, lo=0.001, hi=1.0, unit="s", doc="longest a read may block")
     wait_slice_s: float = param(
-        0.0, lo=0.0, hi=0.01, unit="s",
-        doc="> 0: a read blocks in select() slices this long (microsecond timeouts) until a measurement arrives, meant for VMs whose "
-        "hypervisor halts idle virtual CPUs; 0 (default): one poll() with a millisecond timeout. On the 2-core dev VM 0.1 ms slices "
-        "showed no gain in answer rate (0.85-0.89 against 0.82-0.91)",
+        0.00005, lo=0.0, hi=0.01, unit="s",
+        doc="a read blocks in select() waits at most this long each (microsecond timeouts) until a measurement arrives; on a VM short "
+        "waits keep the idle virtual CPU polling instead of halting, which wakes it faster (dev VM: 500 us timed waits overshoot p50 "
+        "140-320 us in one wait, 13 us in 50 us slices; answer rate 0.84-0.89 against 0.79); 0: one poll() with a millisecond timeout",
     )
     activate_timeout_s: float = param(15.0, lo=0.1, hi=120.0, unit="s")
     hold_stiffness_nm_rad: float = param(1000.0, lo=0.0, hi=5000.0, unit="Nm/rad", doc="joint stiffness of a safe hold")

@@ -92,9 +92,10 @@ class SimulatorConfig:
         0.5, lo=0.1, hi=100.0, unit="cycles", doc="realtime: a measurement this late moves the time base instead of being followed by a catch-up burst"
     )
     wait_slice_s: float = param(
-        0.0, lo=0.0, hi=0.01, unit="s",
-        doc="> 0: longest single blocking wait (the loop waits again until its deadline or the answer), meant for VMs whose "
-        "hypervisor halts idle virtual CPUs; 0 (default): one wait to the deadline. On the 2-core dev VM 0.1 ms slices showed no gain",
+        0.00005, lo=0.0, hi=0.01, unit="s",
+        doc="longest single blocking wait (the loop waits again until its deadline or the answer); on a VM short waits keep the idle "
+        "virtual CPU polling instead of halting, so the deadline is met more closely (dev VM: overshoot of a 500 us wait p50 "
+        "140-320 us in one wait, 13 us in 50 us slices; emulator overruns halved); 0: one wait to the deadline",
     )
     # ---- addressing -------------------------------------------------------------------------
     remote_host: str = param("127.0.0.1", doc="where the FRI remote listens; answers are accepted only from this address")

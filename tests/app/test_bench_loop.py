@@ -1,0 +1,39 @@
+"""`hlrobot bench loop`: realtime runtime + emulator; reports either way (a host may not hold 1 kHz)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+pytestmark = pytest.mark.sim
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+@pytest.mark.timeout(180)
+def test_bench_loop_writes_a_report_whether_or_not_the_host_holds_the_rate(tmp_path):
+    data = yaml.safe_load((REPO / "configs" / "sim.yaml").read_text())
+    for key in ("controller", "tasks"):
+        data[key] = str(REPO / "configs" / data[key])
+    data["driver"]["fri"]["activate_timeout_s"] = 5.0
+    cfg = tmp_path / "sim.yaml"
+    cfg.write_text(yaml.safe_dump(data))
+    out = tmp_path / "loop.json"
+    r = subprocess.run(
+        [sys.executable, "-m", "hlrobot", "bench", "loop", "--config", str(cfg), "--duration", "2", "--json", str(out)],
+        capture_output=True, text=True, cwd=REPO, timeout=170,
+    )
+    assert r.returncode == 0, r.stderr
+    rep = json.loads(out.read_text())
+    assert rep["benchmark"] == "loop" and rep["machine"]["cpus"] >= 1
+    assert 0.0 <= rep["answer_rate"] <= 1.0 and rep["quality_reached"] in ("UNACCEPTABLE", "BAD", "OK", "PERFECT")
+    if rep["reached_cmd"]:
+        assert rep["motions"] >= 1 and rep["runtime_timing_us"]["cycles"] > 0
+    else:
+        assert "quality" in rep["activation_error"] and rep["motions"] == 0
+    assert "answer rate" in r.stdout or "answer_rate" in r.stdout
