@@ -21,12 +21,23 @@ from hlrobot.control.minimum_jerk import minimum_jerk_profile
 from hlrobot.control.reference_player import ReferencePlayer
 from hlrobot.control.trajectory import JointSamples, TaskTrajectory
 from hlrobot.model.arm_model import ArmModel
-from hlrobot.model.inverse_kinematics import IkResult, best_start_posture, solve_ik
+from hlrobot.model.inverse_kinematics import IK_LIMIT_MARGIN_RAD, IkResult, PathIkResult, best_start_posture, solve_ik
 from hlrobot.runtime.loop import ControlLoop, Motion, MotionStatus
 
 
 class ExecutionError(RuntimeError):
     """The trajectory cannot be executed (start pose unreachable, motion aborted)."""
+
+
+class InfeasiblePathError(ExecutionError):
+    """IK along the path cannot follow it inside the joint limits from any start branch tried;
+    raised before the arm moves. Carries the worst pose error and the joints held at their margin."""
+
+    def __init__(self, message: str, *, max_position_error_m: float, max_orientation_error_rad: float, joints_at_margin: list[str]) -> None:
+        super().__init__(message)
+        self.max_position_error_m = max_position_error_m
+        self.max_orientation_error_rad = max_orientation_error_rad
+        self.joints_at_margin = joints_at_margin
 
 
 @dataclass
@@ -68,6 +79,8 @@ def execute(
     choose_branch: bool = True,
     path_waypoints: int = 12,
     extra_seeds: list[np.ndarray] | None = None,
+    max_path_error_m: float = 1e-3,
+    max_path_error_rad: float = 0.01,
 ) -> ExecutionResult:
     """Run approach + motion on an active loop; returns when the motion is over.
 
@@ -77,6 +90,9 @@ def execute(
     seeds (the current posture, its roll-joint variants and ``extra_seeds``, e.g. the mount's
     ready posture) (:func:`~hlrobot.model.inverse_kinematics.best_start_posture`), so the motion does not
     run a joint into its limit halfway; False starts from the IK solution nearest the current posture.
+    When even the best branch misses a waypoint by more than ``max_path_error_m`` /
+    ``max_path_error_rad`` (the path leaves what the arm reaches inside its limits), the arm does
+    not move: :class:`InfeasiblePathError` (instead of a safety hold halfway through the motion).
     """
     model = loop.model
     loop.run(max_cycles=5)  # a fresh measurement
@@ -99,13 +115,15 @@ def execute(
             path = best_start_posture(ik_model, Ts, q_now, p_world_elbow=elbows, ee_frame=ee_frame, extra_seeds=extra_seeds)
             seed = path.q_rad[0]
         else:
-            seed = q_now
+            path, seed = None, q_now
         ik = solve_ik(ik_model, T0, seed, ee_frame=ee_frame, p_world_elbow=elbow0)
-        return ik, (ReferencePlayer(trajectory) if ik.success else None)
+        return ik, path, (ReferencePlayer(trajectory) if ik.success else None)
 
-    ik, motion_player = loop.run_while(prepare)
+    ik, path, motion_player = loop.run_while(prepare)
     if motion_player is None:
         raise ExecutionError(f"{name}: the start pose of the trajectory is not reachable: {ik.message}")
+    if path is not None and (path.max_position_error_m > max_path_error_m or path.max_orientation_error_rad > max_path_error_rad):
+        raise _infeasible(name, path, model, path_waypoints)
     # the approach starts where the arm is now (it may have settled while the IK ran)
     q_here = loop.state.q_rad.copy()
     approach_player = None
@@ -121,3 +139,15 @@ def execute(
     motion = loop.start_motion(motion_player, controller=main_controller, settle_s=settle_s, name=name)
     loop.run(until_motion_done=True)
     return ExecutionResult(approach, motion, ik, {"q_start_rad": ik.q_rad.tolist()})
+
+
+def _infeasible(name: str, path: PathIkResult, model: ArmModel, waypoints: int, margin_rad: float = IK_LIMIT_MARGIN_RAD) -> InfeasiblePathError:
+    lim = model.limits
+    margin = np.minimum(path.q_rad - lim.q_min_rad, lim.q_max_rad - path.q_rad).min(axis=0)
+    at = [model.joint_names[j] for j in np.flatnonzero(margin <= margin_rad + 1e-3)]
+    return InfeasiblePathError(
+        f"{name}: the path leaves what the arm reaches inside its joint limits (IK along {waypoints} waypoints from every start "
+        f"branch tried: worst miss {1000 * path.max_position_error_m:.1f} mm / {path.max_orientation_error_rad:.3f} rad; "
+        + (f"held at the {margin_rad} rad IK margin: {', '.join(at)}" if at else "no joint at its limit: out of reach") + "); the arm did not move",
+        max_position_error_m=path.max_position_error_m, max_orientation_error_rad=path.max_orientation_error_rad, joints_at_margin=at,
+    )

@@ -9,7 +9,10 @@ Per cell: plan status and fPCs enrolled, the human arm's planned clearance, the 
 clearance along the executed motion, EE position / orientation error (mean, max), elbow error,
 speed peaks (executed and reference), dimensionless jerk, and whether the paper's reported
 figures hold: mean EE position error < 5e-2 m, mean orientation error < 1e-1 rad,
-bell-shaped (single-peak) speed.
+bell-shaped (single-peak) speed. Status: ``completed``, ``aborted`` (a safety hold or the
+watchdog ended it), ``infeasible`` (IK along the mapped path cannot follow it inside the joint
+limits from any start branch tried: refused before the arm moves), ``not executable`` (the
+start pose is out of reach), ``plan failed``.
 """
 
 from __future__ import annotations
@@ -22,7 +25,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-from hlrobot.app.execute import ExecutionError, execute
+from hlrobot.app.execute import ExecutionError, InfeasiblePathError, execute
 from hlrobot.app.robot_clearance import robot_clearance_m
 from hlrobot.app.session import robot_session, with_simulator_timing
 from hlrobot.app.task_references import PlanningFailed, plan_task_references
@@ -113,6 +116,8 @@ def run_experiment(opts: ExperimentOptions, progress: Callable[[int, int, Cell],
                             c.robot_clearance_m = robot_clearance_m(robot, res.motion.recorder.arrays()["q_rad"][::10], world)
                         # the paper's figures are about whole motions: judged on completed ones only
                         c.paper_figures_met = _paper_check(c.metrics) if c.status == "completed" else {}
+                    except InfeasiblePathError as exc:  # refused before moving
+                        c.status, c.detail = "infeasible", str(exc)
                     except ExecutionError as exc:
                         c.status, c.detail = "not executable", str(exc)
                     c.wall_s = time.monotonic() - tc

@@ -30,6 +30,10 @@ class IkResult:
     message: str
 
 
+#: solutions keep this far inside the joint limits [rad] (more than the safety layer's margin)
+IK_LIMIT_MARGIN_RAD = 0.15
+
+
 def solve_ik(
     model: ArmModel,
     T_world_ee: np.ndarray,
@@ -38,7 +42,7 @@ def solve_ik(
     ee_frame: str = "flange",
     p_world_elbow: np.ndarray | None = None,
     elbow_frame: str = "elbow",
-    limit_margin_rad: float = 0.15,
+    limit_margin_rad: float = IK_LIMIT_MARGIN_RAD,
     w_elbow: float = 0.1,
     w_reg: float = 1e-3,
     tol_position_m: float = 1e-4,

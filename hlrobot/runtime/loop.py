@@ -356,7 +356,8 @@ class ControlLoop:
         events = self.safety.events
         if events:
             e = events[-1]
-            where = f" joint {e.joint}" if e.joint is not None else ""
+            names = self.model.joint_names
+            where = "" if e.joint is None else f" joint {e.joint}" + (f" ({names[e.joint]})" if 0 <= e.joint < len(names) else "")
             since = "" if e.cycle == self.safety.cycle else f", ongoing since cycle {e.cycle}"
             return f"safety hold: {e.check.value}{where} ({e.value:.4g} vs limit {e.limit:.4g}{since})"
         return "safety hold"

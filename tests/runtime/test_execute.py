@@ -54,3 +54,20 @@ def test_an_unreachable_start_is_an_execution_error():
     tr = minimum_jerk_task_trajectory(T, [0.0, 0.0, 0.1], [0.0, 0.0, 0.0], 1.0)
     with pytest.raises(ExecutionError, match="not reachable"):
         execute(loop, tr, JointImpedance(arm, [300.0] * 7, [30.0] * 7))
+
+
+def test_a_path_that_leaves_the_reach_is_refused_before_the_arm_moves():
+    from hlrobot.app.execute import InfeasiblePathError
+
+    loop, arm = _loop()
+    qs = np.array([0.3, 0.7, 0.2, -1.0, 0.1, 0.5, 0.0])
+    T = arm.fk(qs, "flange")
+    outward = T[:3, 3] - arm.fk(qs, "shoulder")[:3, 3]
+    tr = minimum_jerk_task_trajectory(T, 0.8 * outward / np.linalg.norm(outward), [0.0, 0.0, 0.0], 1.0)
+    loop.run(max_cycles=5)
+    q_before = loop.state.q_rad.copy()
+    with pytest.raises(InfeasiblePathError, match="the arm did not move") as info:
+        execute(loop, tr, JointImpedance(arm, [300.0] * 7, [30.0] * 7))
+    assert info.value.max_position_error_m > 0.1 and "out of reach" in str(info.value)
+    assert loop.motion is None  # neither the approach nor the motion started
+    np.testing.assert_allclose(loop.state.q_rad, q_before, atol=1e-6)
