@@ -17,6 +17,8 @@ driver:
     mailbox: stanford
     strategy: joint_impedance
   simulator:
+    # realtime: the KRC's wall-clock cycle (hlrobot run/serve/sim); hlrobot demo and experiment
+    # use lockstep unless given --timing realtime (see the README's Benchmarks for why)
     timing: realtime
     cycle_s: 0.001
     physics_dt_s: 0.0005
