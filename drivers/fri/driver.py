@@ -293,24 +293,25 @@ class FriDriver(Driver):
             timeout_s = 0.0
         deadline_ns = time.monotonic_ns() + int(timeout_s * 1e9)
         rejected = False
+        readable = True  # try the socket first: the datagram may be queued already
         while True:
-            found, bad = self._drain()
-            if found:
-                return self._accept(state)
-            rejected = rejected or bad
+            if readable:  # an empty wait slice needs no (failing) receive
+                found, bad = self._drain()
+                if found:
+                    return self._accept(state)
+                rejected = rejected or bad
             remaining_ns = deadline_ns - time.monotonic_ns()
             if remaining_ns <= 0:
                 self.stats.timeouts += 1
                 return ReadStatus.REJECTED if rejected else ReadStatus.TIMEOUT
-            self._wait(remaining_ns)
+            readable = self._wait(remaining_ns)
 
-    def _wait(self, remaining_ns: int) -> None:
-        """Block until the socket is readable, at most ``remaining_ns`` and at most one wait slice."""
+    def _wait(self, remaining_ns: int) -> bool:
+        """Block until the socket is readable, at most ``remaining_ns`` and at most one wait slice; True: readable."""
         if self._slice_ns > 0:
             # select: microsecond timeouts (poll rounds up to milliseconds)
-            select.select(self._select_fds, (), (), min(remaining_ns, self._slice_ns) * 1e-9)
-        else:
-            self._poller.poll(math.ceil(remaining_ns / 1e6))
+            return bool(select.select(self._select_fds, (), (), min(remaining_ns, self._slice_ns) * 1e-9)[0])
+        return bool(self._poller.poll(math.ceil(remaining_ns / 1e6)))
 
     def _drain(self) -> tuple[bool, bool]:
         """Read every queued datagram; keep the newest valid one as candidate. (found, any rejected)."""
