@@ -15,18 +15,18 @@ JI = int(CmdFlag.JNTPOS | CmdFlag.JNTTRQ | CmdFlag.JNTSTIFF | CmdFlag.JNTDAMP)
 
 def _scripted_run(faults: FaultConfig, seed: int, cycles: int = 800) -> tuple[dict, list[int]]:
     """A deterministic remote that answers every measurement it gets (never blocking long), then goes quiet."""
-    # the shutdown cycles wait once for an answer that never comes: keep that wait short
-    with RawSimThread(mailbox="stanford", initial_strategy="joint_impedance", faults=faults, seed=seed, lockstep_answer_timeout_s=0.5) as sim:
+    with RawSimThread(mailbox="stanford", initial_strategy="joint_impedance", faults=faults, seed=seed) as sim:
         r = sim.remote
         trace = []
-        for i in range(cycles):
+        for _ in range(cycles):
             m = r.recv()
             trace.append(m.send_seq_count * 10 + m.state)
-            if i == cycles - 1:
-                # the server is waiting for this answer: it sees the stop at the same cycle in every run
-                sim.server.request_stop()
             r.answer(JI, {15: 30, 16: 10}, jnt_stiffness=np.full(7, 300.0), jnt_damping=np.full(7, 0.7))
-        summary = sim.stop()  # no answers after the stop: nothing left to timing
+        # the next measurement proves the server has booked every answer above and now waits for
+        # this one: stopping here (and never answering it) ends every run at the same cycle
+        r.recv()
+        sim.server.request_stop()
+        summary = sim.stop()
     return summary, trace
 
 
