@@ -32,7 +32,7 @@ TEMPERATURE_C = 30.0
 
 
 class MeasurementWriter:
-    """Owns one measurement buffer; :meth:`fill` rewrites it, :attr:`payload` is what goes out."""
+    """Owns one measurement buffer; :meth:`fill_state` (after the physics step) and :meth:`fill_status` (at the send) rewrite it, :attr:`payload` is what goes out."""
 
     def __init__(self, cfg: SimulatorConfig) -> None:
         self.view = MeasurementView(bytearray(MEASUREMENT_SIZE))
@@ -42,37 +42,6 @@ class MeasurementWriter:
         self._cycle_s = cfg.cycle_s
         self._ft = np.zeros(6)
         self._T = np.eye(4)
-
-    def fill(
-        self,
-        *,
-        send_seq: int,
-        refl_seq: int,
-        t_s: float,
-        state: FriState,
-        quality: FriQuality,
-        answer_rate: float,
-        latency_s: float,
-        jitter_s: float,
-        miss_rate: float,
-        miss_counter: int,
-        strategy: ControlStrategy,
-        error_bits: int,
-        warning_bits: int,
-        arm: ArmSnapshot,
-        tau_msr: np.ndarray,
-        tau_ext: np.ndarray,
-        cmd_q: np.ndarray,
-        cmd_q_offset: np.ndarray,
-        cmd_pose: np.ndarray,
-        cmd_pose_offset: np.ndarray,
-    ) -> None:
-        """The whole datagram: :meth:`fill_state` then :meth:`fill_status`."""
-        self.fill_state(arm=arm, tau_msr=tau_msr, tau_ext=tau_ext, cmd_q=cmd_q, cmd_q_offset=cmd_q_offset, cmd_pose=cmd_pose, cmd_pose_offset=cmd_pose_offset)
-        self.fill_status(
-            send_seq=send_seq, refl_seq=refl_seq, t_s=t_s, state=state, quality=quality, answer_rate=answer_rate, latency_s=latency_s,
-            jitter_s=jitter_s, miss_rate=miss_rate, miss_counter=miss_counter, strategy=strategy, error_bits=error_bits, warning_bits=warning_bits,
-        )
 
     def fill_state(
         self,

@@ -2,8 +2,8 @@
 
 For ``duration_s`` of robot time the full Eq. 9 controller tracks the standard test motion
 back and forth (2 s each way). A host that cannot hold the cycle well enough for the KRC to
-grant command mode gets a report too (``reached_cmd`` false, what the link did meanwhile). Reported: the KRC's answer rate and the quality it rated the
-link, the runtime's controller compute time and read-to-write latency (p50 / p99 / max), the
+grant command mode gets a report too (``reached_cmd`` false, what the link did meanwhile).
+Reported: the KRC's answer rate and the quality it rated the link, the runtime's controller compute time and read-to-write latency (p50 / p99 / max), the
 measurement period seen by the runtime, watchdog trips, and the machine.
 """
 
@@ -16,7 +16,7 @@ from typing import Any, Callable
 
 from hlrobot.app.execute import execute
 from hlrobot.app.machine import machine_info
-from hlrobot.app.session import robot_session, with_simulator_timing
+from hlrobot.app.session import Session, robot_session, with_simulator_timing
 from hlrobot.app.standard_motion import standard_motion
 from hlrobot.config import load_app_config
 from hlrobot.driver.errors import ActivationError
@@ -36,14 +36,14 @@ def run_loop_benchmark(
     t_wall0 = time.monotonic()
     activation_error = None
     with robot_session(cfg, with_sim=True, activate=False) as s:
-        loop, model = s.loop, s.runtime.model
+        loop = s.loop
         try:
             loop.activate(cfg.driver.fri.activate_timeout_s)
         except ActivationError as exc:
             # a host that cannot hold the cycle for quality OK: report what the link did meanwhile
             activation_error = str(exc).split(" (")[0]
         else:
-            _run_motions(loop, model, cfg, s, duration_s, motions, progress)
+            _run_motions(s, cfg.robot.ee_frame, duration_s, motions, progress)
         timing = loop.timing.summary()
         link = s.runtime.driver.link_stats()
         watchdog_trips = loop.watchdog.trips
@@ -51,6 +51,7 @@ def run_loop_benchmark(
     sim_link = summary.get("link", {})
     quality = summary.get("quality_cycles", {})
     cmd_quality = {k: v for k, v in quality.items() if v}
+    pacing = summary.get("pacing") if isinstance(summary.get("pacing"), dict) else {}
     return {
         "benchmark": "loop",
         "duration_s": duration_s,
@@ -63,8 +64,8 @@ def run_loop_benchmark(
         "krc_miss_counter": sim_link.get("miss_counter"),
         "quality_cycles": cmd_quality,
         "quality_reached": max(cmd_quality, key=lambda k: ["UNACCEPTABLE", "BAD", "OK", "PERFECT"].index(k)) if cmd_quality else None,
-        "emulator_overruns": summary.get("pacing", {}).get("overruns") if isinstance(summary.get("pacing"), dict) else summary.get("overruns"),
-        "emulator_period_jitter_us": (summary.get("pacing") or {}).get("period_jitter") if isinstance(summary.get("pacing"), dict) else None,
+        "emulator_overruns": pacing.get("overruns", summary.get("overruns")),
+        "emulator_period_jitter_us": pacing.get("period_jitter"),
         "runtime_timing_us": timing,
         "driver": {k: link.get(k) for k in ("accepted", "answered", "seq_gaps", "duplicates", "rejects_total", "timeouts")},
         "watchdog_trips": watchdog_trips,
@@ -73,7 +74,8 @@ def run_loop_benchmark(
     }
 
 
-def _run_motions(loop, model, cfg, s, duration_s: float, motions: list[dict], progress) -> None:
+def _run_motions(s: Session, ee_frame: str, duration_s: float, motions: list[dict], progress: Callable[[float], None] | None) -> None:
+    loop, model = s.loop, s.runtime.model
     loop.run(max_cycles=5)
     t0 = loop.state.t_s
     q_start = loop.state.q_rad.copy()
@@ -84,8 +86,8 @@ def _run_motions(loop, model, cfg, s, duration_s: float, motions: list[dict], pr
     reverse = False
     while loop.state.t_s - t0 < duration_s:
         q_from = q_start if not reverse else loop.state.q_rad.copy()
-        traj = loop.run_while(lambda: standard_motion(traj_model, q_from, reverse=reverse, ee_frame=cfg.robot.ee_frame))
-        res = execute(loop, traj, s.approach_controller, settle_s=0.0, ee_frame=cfg.robot.ee_frame)
+        traj = loop.run_while(lambda: standard_motion(traj_model, q_from, reverse=reverse, ee_frame=ee_frame))
+        res = execute(loop, traj, s.approach_controller, settle_s=0.0, ee_frame=ee_frame)
         motions.append({"status": res.motion.status.value, "reason": res.motion.reason})
         if res.motion.status is not MotionStatus.COMPLETED:
             break

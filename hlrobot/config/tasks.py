@@ -7,11 +7,13 @@ y to the left, z up (the frame of :mod:`hlrobot.model.human_arm`).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Literal
+from typing import Literal, Mapping, TypeVar
 
 from hlrobot.config.common import Vec3, Vec7
 from hlrobot.config.errors import FieldValueError
 from hlrobot.config.fields import param
+
+T = TypeVar("T")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -59,13 +61,15 @@ class TasksConfig:
             raise FieldValueError("scenes", sorted(self.scenes), "a mapping that includes the empty scene 'none'", "missing scene 'none'")
 
     def task(self, name: str) -> TaskConfig:
-        try:
-            return self.tasks[name]
-        except KeyError:
-            raise KeyError(f"unknown task {name!r}; valid: {', '.join(self.tasks)}") from None
+        return lookup(self.tasks, name, "task")
 
     def scene(self, name: str) -> list[ObstacleConfig]:
-        try:
-            return self.scenes[name]
-        except KeyError:
-            raise KeyError(f"unknown obstacle scene {name!r}; valid: {', '.join(self.scenes)}") from None
+        return lookup(self.scenes, name, "obstacle scene")
+
+
+def lookup(entries: Mapping[str, T], name: str, what: str) -> T:
+    """``entries[name]``; an unknown name is a KeyError that lists the valid ones."""
+    try:
+        return entries[name]
+    except KeyError:
+        raise KeyError(f"unknown {what} {name!r}; valid: {', '.join(entries)}") from None

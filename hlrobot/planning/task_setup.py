@@ -15,7 +15,7 @@ from typing import Any
 
 from hlrobot.config.app import AppConfig, load_app_config
 from hlrobot.config.planner import PlannerConfig
-from hlrobot.config.tasks import ObstacleConfig, TaskConfig
+from hlrobot.config.tasks import ObstacleConfig, TaskConfig, lookup
 from hlrobot.model.arm_model import ArmModel
 from hlrobot.planning.basis_io import basis_for
 from hlrobot.planning.fpca import FpcBasis
@@ -33,16 +33,10 @@ class PlanningInputs:
     source: Path | None = None
 
     def task(self, name: str) -> TaskConfig:
-        try:
-            return self.tasks[name]
-        except KeyError:
-            raise KeyError(f"unknown task {name!r}; valid: {', '.join(self.tasks)}") from None
+        return lookup(self.tasks, name, "task")
 
     def scene(self, name: str) -> list[ObstacleConfig]:
-        try:
-            return self.scenes[name]
-        except KeyError:
-            raise KeyError(f"unknown obstacle scene {name!r}; valid: {', '.join(self.scenes)}") from None
+        return lookup(self.scenes, name, "obstacle scene")
 
 
 def load_planning_inputs(config: Path | str | AppConfig, planner: PlannerConfig | None = None) -> PlanningInputs:

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import json
 import socket
+import threading
+import time
 
 import numpy as np
 import pytest
@@ -538,9 +540,6 @@ def test_robot_time_is_cycle_exact_despite_the_float32_timestamp(driver: FriDriv
 
 def test_sliced_waits_read_a_late_measurement_and_keep_the_timeout() -> None:
     """wait_slice_s > 0: many short select() waits, same contract as one poll()."""
-    import threading
-    import time
-
     d = make_driver(wait_slice_s=0.0002)
     k = FakeKrc(remote_port=d.local_address[1])
     try:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from hlrobot.app.execute import ExecutionError, execute, joint_approach
+from hlrobot.app.execute import ExecutionError, InfeasiblePathError, execute, joint_approach
 from hlrobot.control.cartesian_elbow import CartesianElbow, CartesianElbowGains
 from hlrobot.control.joint_impedance import JointImpedance
 from hlrobot.control.minimum_jerk import minimum_jerk_task_trajectory
@@ -57,8 +57,6 @@ def test_an_unreachable_start_is_an_execution_error():
 
 
 def test_a_path_that_leaves_the_reach_is_refused_before_the_arm_moves():
-    from hlrobot.app.execute import InfeasiblePathError
-
     loop, arm = _loop()
     qs = np.array([0.3, 0.7, 0.2, -1.0, 0.1, 0.5, 0.0])
     T = arm.fk(qs, "flange")
