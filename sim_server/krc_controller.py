@@ -178,6 +178,8 @@ class KrcController:
         self.min_hard_stop_margin_rad = math.inf
         self._q_min, self._q_max = q_min, q_max
         self._tmp_mon = np.zeros(self.n)
+        #: [q, qd, |qd + qacc dt|] at the physics step where the compiled kernel saw a limit violation
+        self.trip_buffer = np.zeros(3 * self.n)
         # the per-cycle checks work on plain floats (numpy's per-call cost dominates at n = 7)
         self._q_min_l, self._q_max_l = q_min.tolist(), q_max.tolist()
         self._trip_lo, self._trip_hi = self.q_trip_min.tolist(), self.q_trip_max.tolist()
@@ -345,6 +347,22 @@ class KrcController:
                 np.abs(ahead, out=ahead)
                 self._name_limit_event(q, qd, ahead)
                 return
+
+    @property
+    def checking_limits(self) -> bool:
+        """Whether the limit monitor is armed (CMD, no violation pending)."""
+        return self.commanding and self.limit_event is None
+
+    def book_kernel_cycle(self, saturated_steps: int, saturation_mask: int, velocity_ratio: float, trip_joint: int) -> None:
+        """What :meth:`servo_torque` and :meth:`monitor` book, for a cycle the compiled kernel ran."""
+        if saturated_steps:
+            self.counters.saturated_steps += saturated_steps
+            self.warning_bits |= saturation_mask
+        if velocity_ratio > self.max_velocity_ratio:
+            self.max_velocity_ratio = velocity_ratio
+        if trip_joint >= 0:
+            n, t = self.n, self.trip_buffer
+            self._name_limit_event(t[:n], t[n : 2 * n], t[2 * n :])
 
     def _name_limit_event(self, q: np.ndarray, qd: np.ndarray, ahead: np.ndarray) -> None:
         out = (q < self.q_trip_min) | (q > self.q_trip_max)

@@ -108,6 +108,8 @@ class ArmPhysics:
         self._warnings = self.data.warning.number
         self._prepared = False
         self._snap_kin = False
+        #: the compiled physics cycle (sim_server.cycle_kernel), attached by the server; None: the Python reference
+        self.kernel = None
         self.steps = 0
         self.counted_warnings = 0
         self.reset(np.asarray(cfg.q_initial_rad, dtype=float))
@@ -121,6 +123,8 @@ class ArmPhysics:
         mujoco.mj_forward(self.model, d)
         self._warn_last = d.warning.number.tolist()
         self._prepared = False
+        if self.kernel is not None:
+            self.kernel.invalidate()
 
     @property
     def time_s(self) -> float:
@@ -146,6 +150,9 @@ class ArmPhysics:
         ``kinematics`` adds the flange pose and Jacobian in the base frame (Cartesian law, measurement).
         """
         s = self.snapshot
+        if self.kernel is not None:
+            self.kernel.prepare(kinematics)
+            return s
         if self._prepared:
             if self._snap_kin or not kinematics:
                 return s  # already filled at this state
@@ -168,7 +175,8 @@ class ArmPhysics:
         np.matmul(self.R_bw, self._p_tmp, out=s.T[:3, 3])
 
     def step(self, tau: np.ndarray) -> None:
-        """Apply ``tau`` [Nm] for one physics step (after :meth:`prepare`); MuJoCo clamps it to ctrlrange."""
+        """Apply ``tau`` [Nm] for one physics step (after :meth:`prepare`); MuJoCo clamps it to ctrlrange.
+        The Python reference path: with a kernel attached, the server runs whole cycles in it."""
         if not self._prepared:
             mujoco.mj_step1(self.model, self.data)
         self._ctrl[:] = tau

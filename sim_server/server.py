@@ -35,6 +35,7 @@ from hlrobot.config.robot import MountConfig
 from hlrobot.config.simulator import SimulatorConfig
 from hlrobot.geometry.se3 import transform_from_xyz_rpy
 from hlrobot.model.mount import mount_transform
+from sim_server.cycle_kernel import build_cycle_kernel, law_code
 from sim_server.errors import SimError
 from sim_server.faults import FaultInjector
 from sim_server.inbox import CommandInbox
@@ -135,6 +136,8 @@ class SimServer:
         self._last_viewer_sync = 0.0
         self.running = False
         self._scheduling = "normal"
+        if config.physics_kernel == "compiled":
+            p.kernel = build_cycle_kernel(p, self.krc)
         p.prepare(kinematics=True)
 
     # ---- addresses and control (thread-safe) -----------------------------------------------------------
@@ -443,11 +446,17 @@ class SimServer:
     def _step_physics(self) -> None:
         p, krc = self.physics, self.krc
         krc.begin_cycle()
-        kin = krc.commanding and krc.strategy is ControlStrategy.CARTESIAN_IMPEDANCE
-        for i in range(p.substeps):
-            s = p.prepare(kinematics=kin)
-            p.step(krc.servo_torque(s, i))
-            krc.monitor(p.q, p.qd, p.qacc, p.dt)
+        kernel = p.kernel
+        if kernel is not None:
+            sat_steps, sat_mask, v_ratio, trip, _ = kernel.run(law_code(krc), krc.checking_limits)
+            krc.book_kernel_cycle(sat_steps, sat_mask, v_ratio, trip)
+            p.steps += p.substeps
+        else:  # the Python reference of the same cycle
+            kin = krc.commanding and krc.strategy is ControlStrategy.CARTESIAN_IMPEDANCE
+            for i in range(p.substeps):
+                s = p.prepare(kinematics=kin)
+                p.step(krc.servo_torque(s, i))
+                krc.monitor(p.q, p.qd, p.qacc, p.dt)
         krc.end_cycle()
         p.check()
         krc.end_of_cycle_checks(p.q, p.qd)

@@ -140,6 +140,10 @@ class SimulatorConfig:
     max_add_tcp_force_n: float = param(500.0, lo=0.0, unit="N", doc="addTcpFT force components are clamped to +-this")
     max_add_tcp_torque_nm: float = param(50.0, lo=0.0, unit="Nm", doc="addTcpFT torque components are clamped to +-this")
     cart_nullspace_damping_nms_rad: float = param(1.0, lo=0.0, hi=100.0, unit="Nm s/rad", doc="Cartesian impedance: joint damping in the null space")
+    physics_kernel: Literal["compiled", "python"] = param(
+        "compiled", doc="compiled: the physics cycle (substeps, laws, monitor) in C (sim_server.cycle_kernel); python: the reference "
+        "implementation of the same laws, ~10x slower"
+    )
     # ---- tests and tools --------------------------------------------------------------------
     faults: FaultConfig = param(FaultConfig())
     quality: QualityConfig = param(QualityConfig())
