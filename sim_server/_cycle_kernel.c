@@ -20,6 +20,9 @@
 #include <string.h>
 
 #define N 7
+/* the command's floats (cmd.jntPos .. cmd.cartDamping) and where each field starts in them */
+#define CMD_REALS 58
+static const int FIELD_START[9] = {0, 7, 19, 26, 32, 39, 46, 52, 58}; /* jntPos cartPos addJntTrq addTcpFT jntStiff jntDamp cartStiff cartDamp */
 #define PI_ 3.14159265358979323846
 
 typedef void (*fn_md)(const void *m, void *d);
@@ -37,8 +40,15 @@ enum {
     A_GRAVITY,
     A_HOLD_Q, A_CYC_START, A_CYC_STEP, A_TARGET_Q, A_K_J, A_D_J, A_TAU_ADD,       /* setpoints */
     A_T_DES, A_K_C, A_D_C, A_FT_ADD,
-    A_M, A_G, A_J, A_T, A_TRIP,                                                    /* outputs */
+    A_Q_MIN, A_Q_MAX, A_TAU_APPLIED, A_SP_Q, A_CMD_LO, A_CMD_HI,
+    A_M, A_G, A_J, A_T, A_TRIP, A_CMD_BLOCK, A_LAST_DELTA,                         /* outputs */
     A_COUNT
+};
+/* float32 views into the measurement datagram (written by write_measurement) */
+enum { W_MSR_JNT_POS, W_MSR_CART_POS, W_MSR_JNT_TRQ, W_JACOBIAN, W_MASS_MATRIX, W_GRAVITY, W_JNT_POS_OFFSET, W_COUNT };
+static const struct { const char *name; Py_ssize_t len; } WIRE[W_COUNT] = {
+    {"msr_jnt_pos", N}, {"msr_cart_pos", 12}, {"msr_jnt_trq", N}, {"jacobian", 6 * N}, {"mass_matrix", N * N}, {"gravity", N},
+    {"cmd_jnt_pos_fri_offset", N},
 };
 static const struct { const char *name; Py_ssize_t len; int writable; } ARRAYS[A_COUNT] = {
     {"qpos", N, 1}, {"qvel", N, 1}, {"qacc", N, 0}, {"qfrc_bias", N, 0}, {"ctrl", N, 1},
@@ -48,7 +58,9 @@ static const struct { const char *name; Py_ssize_t len; int writable; } ARRAYS[A
     {"hold_q", N, 0}, {"cyc_start", N, 0}, {"cyc_step", N, 0}, {"target_q", N, 0},
     {"k_j", N, 0}, {"d_j", N, 0}, {"tau_add", N, 0},
     {"T_des", 16, 0}, {"k_c", 6, 0}, {"d_c", 6, 0}, {"ft_add", 6, 0},
-    {"M", N * N, 1}, {"g", N, 1}, {"J", 6 * N, 1}, {"T", 16, 1}, {"trip", 3 * N, 1},
+    {"q_min", N, 0}, {"q_max", N, 0}, {"tau_applied", N, 0}, {"sp_q", N, 0}, {"cmd_lo", CMD_REALS, 0}, {"cmd_hi", CMD_REALS, 0},
+    {"M", N * N, 1}, {"g", N, 1}, {"J", 6 * N, 1}, {"T", 16, 1}, {"trip", 3 * N, 1}, {"cmd_block", CMD_REALS, 1},
+    {"last_delta", N, 1},
 };
 
 typedef struct {
@@ -63,8 +75,9 @@ typedef struct {
     double robot_mass, omega, zeta, dt, cycle_s, null_damping, lambda_floor;
     int fdyn_coriolis; /* f_dyn = g + C qd (1) or g (0) */
     int substeps;
-    Py_buffer buf[A_COUNT];
+    Py_buffer buf[A_COUNT + W_COUNT];
     double *a[A_COUNT];
+    float *w[W_COUNT];
     int nbuf;
     PyObject *keep; /* the MjModel and MjData objects: alive as long as the kernel */
     int prepared;   /* mj_step1 ran at the current state; M, g valid */
@@ -346,12 +359,32 @@ static int take_array(Kernel *K, PyObject *arrays, int idx) {
     return 0;
 }
 
+static int take_wire(Kernel *K, PyObject *wire, int idx) {
+    PyObject *obj = PyDict_GetItemString(wire, WIRE[idx].name); /* borrowed */
+    if (obj == NULL) {
+        PyErr_Format(PyExc_KeyError, "CycleKernel: measurement field %s is missing", WIRE[idx].name);
+        return -1;
+    }
+    Py_buffer *b = &K->buf[A_COUNT + idx];
+    if (PyObject_GetBuffer(obj, b, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT | PyBUF_WRITABLE) != 0) return -1;
+    K->nbuf = A_COUNT + idx + 1;
+    if (b->itemsize != sizeof(float) || b->format == NULL || strchr("f", b->format[strlen(b->format) - 1]) == NULL
+        || b->len != WIRE[idx].len * (Py_ssize_t)sizeof(float)) {
+        PyErr_Format(PyExc_ValueError, "CycleKernel: measurement field %s must be %zd contiguous float32, got %zd bytes of format %s",
+                     WIRE[idx].name, WIRE[idx].len, b->len, b->format ? b->format : "?");
+        return -1;
+    }
+    K->w[idx] = (float *)b->buf;
+    return 0;
+}
+
 static PyObject *Kernel_new(PyTypeObject *type, PyObject *args, PyObject *kwds) {
-    PyObject *keep, *arrays;
+    (void)kwds;
+    PyObject *keep, *arrays, *wire;
     unsigned long long m, d, f1, f2, f3, f4, f5;
     Kernel *K = (Kernel *)type->tp_alloc(type, 0);
     if (K == NULL) return NULL;
-    if (!PyArg_ParseTuple(args, "OKKKKKKKO!iidddddddii", &keep, &m, &d, &f1, &f2, &f3, &f4, &f5, &PyDict_Type, &arrays,
+    if (!PyArg_ParseTuple(args, "OKKKKKKKO!O!iidddddddii", &keep, &m, &d, &f1, &f2, &f3, &f4, &f5, &PyDict_Type, &arrays, &PyDict_Type, &wire,
                           &K->site, &K->body, &K->robot_mass, &K->omega, &K->zeta, &K->dt, &K->cycle_s, &K->null_damping,
                           &K->lambda_floor, &K->fdyn_coriolis, &K->substeps)) {
         Py_DECREF(K);
@@ -377,6 +410,12 @@ static PyObject *Kernel_new(PyTypeObject *type, PyObject *args, PyObject *kwds) 
             return NULL;
         }
     }
+    for (int i = 0; i < W_COUNT; i++) {
+        if (take_wire(K, wire, i) != 0) {
+            Py_DECREF(K);
+            return NULL;
+        }
+    }
     return (PyObject *)K;
 }
 
@@ -389,17 +428,20 @@ static PyObject *Kernel_prepare(Kernel *K, PyObject *const *args, Py_ssize_t nar
 }
 
 static PyObject *Kernel_invalidate(Kernel *K, PyObject *unused) {
+    (void)unused;
     K->prepared = K->kin_ready = 0;
     Py_RETURN_NONE;
 }
 
-/* run(law, check_limits) -> (saturated_steps, saturation_mask, max_velocity_ratio, trip_joint, trip_is_position)
+/* run(law, check_limits) -> (saturated_steps, saturation_mask, max_velocity_ratio, trip_joint, finite,
+ *                            hard_stop_margin, max_abs_qd)
  *
  * One FRI cycle: ``substeps`` times (prepare, servo torque, saturation, ctrl, mj_step2, monitor),
  * the last torque stays in ``ctrl``. The state is left after mj_step2 (not prepared): the
  * caller reads the contacts, then calls ``prepare``. trip_joint is -1 unless check_limits and
  * a joint left its trip band or its velocity one step ahead reached qd_stop; ``trip`` then holds
- * [q, qd, |qd + qacc dt|] of that step. */
+ * [q, qd, |qd + qacc dt|] of that step. At the end: whether q and qd are finite, the smallest
+ * distance of a joint to its hard stop [rad] and the largest joint speed [rad/s]. */
 static PyObject *Kernel_run(Kernel *K, PyObject *const *args, Py_ssize_t nargs) {
     if (nargs != 2) {
         PyErr_SetString(PyExc_TypeError, "run(law, check_limits) takes 2 arguments");
@@ -477,15 +519,89 @@ static PyObject *Kernel_run(Kernel *K, PyObject *const *args, Py_ssize_t nargs) 
             }
         }
     }
-    return Py_BuildValue("(iidii)", sat_steps, sat_mask, vmax, trip_joint, trip_pos);
+    (void)trip_pos;
+    int finite = 1;
+    double margin = INFINITY, qd_abs = 0.0;
+    const double *qmin = K->a[A_Q_MIN], *qmax = K->a[A_Q_MAX];
+    for (int j = 0; j < N; j++) {
+        if (!isfinite(q[j]) || !isfinite(qd[j])) finite = 0;
+        double mj = q[j] - qmin[j], mh = qmax[j] - q[j];
+        if (mh < mj) mj = mh;
+        if (mj < margin) margin = mj;
+        if (fabs(qd[j]) > qd_abs) qd_abs = fabs(qd[j]);
+    }
+    return Py_BuildValue("(iidiNdd)", sat_steps, sat_mask, vmax, trip_joint, PyBool_FromLong(finite), margin, qd_abs);
+}
+
+/* write_measurement(offset_source): prepare the current state (with kinematics) and write the
+ * arm fields of the measurement in float32: msrJntPos, msrCartPos (3 x 4), msrJntTrq
+ * (= tau_applied), jacobian (rows X Y Z RZ RY RX), massMatrix, gravity; and cmdJntPosFriOffset
+ * = the FRI setpoint minus hold_q: 0 none (zeros), 1 sp_q (joint position), 2 target_q. */
+static PyObject *Kernel_write_measurement(Kernel *K, PyObject *const *args, Py_ssize_t nargs) {
+    long src = nargs > 0 ? PyLong_AsLong(args[0]) : 0;
+    if (src == -1 && PyErr_Occurred()) return NULL;
+    const double *sp = src == 1 ? K->a[A_SP_Q] : src == 2 ? K->a[A_TARGET_Q] : NULL, *hold = K->a[A_HOLD_Q];
+    for (int j = 0; j < N; j++) K->w[W_JNT_POS_OFFSET][j] = sp ? (float)(sp[j] - hold[j]) : 0.0f;
+    prepare_dynamics(K);
+    prepare_kinematics(K);
+    const double *q = K->a[A_QPOS], *T = K->a[A_T], *J = K->a[A_J], *M = K->a[A_M], *g = K->a[A_G], *tau = K->a[A_TAU_APPLIED];
+    static const int ROWS[6] = {0, 1, 2, 5, 4, 3};
+    for (int j = 0; j < N; j++) {
+        K->w[W_MSR_JNT_POS][j] = (float)q[j];
+        K->w[W_MSR_JNT_TRQ][j] = (float)tau[j];
+        K->w[W_GRAVITY][j] = (float)g[j];
+    }
+    for (int i = 0; i < 12; i++) K->w[W_MSR_CART_POS][i] = (float)T[i];
+    for (int r = 0; r < 6; r++)
+        for (int j = 0; j < N; j++) K->w[W_JACOBIAN][r * N + j] = (float)J[ROWS[r] * N + j];
+    for (int i = 0; i < N * N; i++) K->w[W_MASS_MATRIX][i] = (float)M[i];
+    Py_RETURN_NONE;
 }
 
 /* finite() -> bool: q and qd finite (the caller raises with diagnostics otherwise). */
 static PyObject *Kernel_finite(Kernel *K, PyObject *unused) {
+    (void)unused;
     const double *q = K->a[A_QPOS], *qd = K->a[A_QVEL];
     for (int j = 0; j < N; j++)
         if (!isfinite(q[j]) || !isfinite(qd[j])) Py_RETURN_FALSE;
     Py_RETURN_TRUE;
+}
+
+/* take_command(reals, fields) -> clamped: the KRC takes the fields flagged in ``fields`` (bit i:
+ * field i of FIELD_START; cartPos, bit 1, is never taken here: it has its own check) from the
+ * command's floats ``reals`` (float64[58]) into its setpoint block, each entry clamped to
+ * [cmd_lo, cmd_hi]; a taken jntPos also sets last_delta = new - previous target. Returns the bits
+ * of the fields where a clamp changed a value. */
+static PyObject *Kernel_take_command(Kernel *K, PyObject *const *args, Py_ssize_t nargs) {
+    if (nargs != 2) {
+        PyErr_SetString(PyExc_TypeError, "take_command(reals, fields) takes 2 arguments");
+        return NULL;
+    }
+    long fields = PyLong_AsLong(args[1]);
+    if (fields == -1 && PyErr_Occurred()) return NULL;
+    Py_buffer b;
+    if (PyObject_GetBuffer(args[0], &b, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT) != 0) return NULL;
+    if (b.itemsize != sizeof(double) || b.len != CMD_REALS * (Py_ssize_t)sizeof(double) || b.format == NULL || strcmp(b.format, "d") != 0) {
+        PyBuffer_Release(&b);
+        PyErr_SetString(PyExc_ValueError, "take_command: reals must be 58 contiguous float64");
+        return NULL;
+    }
+    const double *x = (const double *)b.buf, *lo = K->a[A_CMD_LO], *hi = K->a[A_CMD_HI];
+    double *blk = K->a[A_CMD_BLOCK], *dq = K->a[A_LAST_DELTA];
+    long clamped = 0;
+    fields &= ~2L;
+    for (int f = 0; f < 8; f++) {
+        if (!(fields & (1L << f))) continue;
+        for (int i = FIELD_START[f]; i < FIELD_START[f + 1]; i++) {
+            double v = x[i];
+            if (v < lo[i]) { v = lo[i]; clamped |= 1L << f; }
+            else if (v > hi[i]) { v = hi[i]; clamped |= 1L << f; }
+            if (f == 0) dq[i] = v - blk[i];
+            blk[i] = v;
+        }
+    }
+    PyBuffer_Release(&b);
+    return PyLong_FromLong(clamped);
 }
 
 static PyMethodDef Kernel_methods[] = {
@@ -493,6 +609,8 @@ static PyMethodDef Kernel_methods[] = {
     {"invalidate", (PyCFunction)Kernel_invalidate, METH_NOARGS, "the state changed outside the kernel (reset): prepare again"},
     {"run", (PyCFunction)(void (*)(void))Kernel_run, METH_FASTCALL, "run(law, check_limits): one FRI cycle of substeps"},
     {"finite", (PyCFunction)Kernel_finite, METH_NOARGS, "q and qd are finite"},
+    {"write_measurement", (PyCFunction)(void (*)(void))Kernel_write_measurement, METH_FASTCALL, "write_measurement(offset_source): prepare, then write the arm fields of the measurement (float32)"},
+    {"take_command", (PyCFunction)(void (*)(void))Kernel_take_command, METH_FASTCALL, "take_command(reals, fields) -> clamped fields"},
     {NULL, NULL, 0, NULL},
 };
 

@@ -31,6 +31,7 @@ import numpy as np
 from drivers.fri.constants import ControlStrategy
 
 if TYPE_CHECKING:
+    from drivers.fri.codec import MeasurementView
     from sim_server.krc_controller import KrcController
     from sim_server.physics import ArmPhysics
 
@@ -74,11 +75,12 @@ def law_code(krc: "KrcController") -> int:
     return LAW_OF_STRATEGY[krc.strategy] if krc.commanding else LAW_HOLD
 
 
-def build_cycle_kernel(physics: "ArmPhysics", krc: "KrcController"):
-    """A kernel bound to ``physics`` (its MuJoCo state and snapshot) and ``krc`` (its setpoints).
+def build_cycle_kernel(physics: "ArmPhysics", krc: "KrcController", measurement: "MeasurementView"):
+    """A kernel bound to ``physics`` (its MuJoCo state and snapshot), ``krc`` (its setpoints) and
+    the ``measurement`` datagram it writes the arm fields of.
 
-    Both keep their arrays for their lifetime and update them in place, so the kernel reads the
-    KRC's current setpoints and writes the snapshot the measurement is built from.
+    All three keep their arrays for their lifetime and update them in place, so the kernel reads
+    the KRC's current setpoints and writes the snapshot the measurement is built from.
     """
     if _cycle_kernel is None:
         raise KernelUnavailableError(f"the compiled emulator kernel is not built ({_IMPORT_ERROR}); reinstall (pip install -e .) or use physics_kernel: python")
@@ -96,12 +98,19 @@ def build_cycle_kernel(physics: "ArmPhysics", krc: "KrcController"):
         "hold_q": krc.hold_q, "cyc_start": krc._cyc_start, "cyc_step": krc._cyc_step, "target_q": krc.target_q,
         "k_j": krc.k_j, "d_j": krc.d_j, "tau_add": krc.tau_add, "T_des": krc.T_des, "k_c": krc.k_c, "d_c": krc.d_c,
         "ft_add": krc.ft_add,
+        "q_min": np.array(physics.q_min, dtype=float), "q_max": np.array(physics.q_max, dtype=float), "tau_applied": physics.applied_tau,
+        "sp_q": krc.sp_q, "cmd_lo": krc._lo, "cmd_hi": krc._hi, "cmd_block": krc._block, "last_delta": krc._last_delta,
         "M": s.M, "g": s.g, "J": s.J, "T": s.T, "trip": krc.trip_buffer,
+    }
+    v = measurement
+    wire = {
+        "msr_jnt_pos": v.msr_jnt_pos, "msr_cart_pos": v.msr_cart_pos, "msr_jnt_trq": v.msr_jnt_trq, "jacobian": v.jacobian,
+        "mass_matrix": v.mass_matrix, "gravity": v.gravity, "cmd_jnt_pos_fri_offset": v.cmd_jnt_pos_fri_offset,
     }
     from sim_server.control_laws import LAMBDA_INV_FLOOR
 
     return _cycle_kernel.CycleKernel(
-        (m, d, arrays), m._address, d._address, *_mujoco_function_addresses(), arrays,
+        (m, d, arrays, wire, v.buffer), m._address, d._address, *_mujoco_function_addresses(), arrays, wire,
         physics.flange_site, first_link, float(m.body_subtreemass[first_link]),
         krc.omega, krc.zeta, physics.dt, krc.cycle_s, float(cfg.cart_nullspace_damping_nms_rad), LAMBDA_INV_FLOOR,
         int(cfg.dynamics_compensation == "gravity_coriolis"), physics.substeps,

@@ -7,12 +7,16 @@ behind is taken as a restarted remote (its counter began again) and accepted.
 
 from __future__ import annotations
 
+import struct
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from drivers.fri.codec import CMD_REALS_COUNT, CommandView
 
+_SEQS = struct.Struct("<2H")  # head.sendSeqCount, head.reflSeqCount (offset 0)
+_U16 = struct.Struct("<H")  # krl.boolData (offset 136)
+_FLAGS = struct.Struct("<I")  # cmd.cmdFlags (offset 140)
 #: a counter this far behind the newest means the remote restarted, not reordering
 RESTART_GAP = 100
 
@@ -23,7 +27,7 @@ def seq_newer(a: int, b: int) -> bool:
 
 
 #: the float fields of a command in wire order (cmd.jntPos .. cmd.cartDamping, contiguous)
-_REAL_FIELDS = (
+REAL_FIELDS = (
     ("jnt_pos", (7,)), ("cart_pos", (3, 4)), ("add_jnt_trq", (7,)), ("add_tcp_ft", (6,)),  # addTcpFT: [Fx Fy Fz Tz Ty Tx]
     ("jnt_stiffness", (7,)), ("jnt_damping", (7,)), ("cart_stiffness", (6,)), ("cart_damping", (6,)),  # cart: [x y z A B C]
 )
@@ -56,18 +60,18 @@ class ReceivedCommand:
     def __post_init__(self) -> None:
         self.reals = np.zeros(CMD_REALS_COUNT)
         i = 0
-        for name, shape in _REAL_FIELDS:
+        for name, shape in REAL_FIELDS:
             n = int(np.prod(shape))
             setattr(self, name, self.reals[i : i + n].reshape(shape))
             i += n
 
     def load(self, v: CommandView) -> None:
-        self.remote_seq, self.refl_seq = v.send_seq_count, v.refl_seq_count
-        self.flags = v.cmd_flags
+        self.remote_seq, self.refl_seq = _SEQS.unpack_from(v.buffer, 0)
+        self.flags = _FLAGS.unpack_from(v.buffer, 140)[0]
         self.reals[:] = v.cmd_reals
         self.krl_int[:] = v.krl_int
         self.krl_real[:] = v.krl_real
-        self.krl_bool = v.krl_bool
+        self.krl_bool = _U16.unpack_from(v.buffer, 136)[0]
 
 
 class CommandInbox:
@@ -82,7 +86,7 @@ class CommandInbox:
 
     def offer(self, v: CommandView) -> bool:
         """Keep ``v`` if it is newer than what we have; returns whether it was kept."""
-        seq = v.send_seq_count
+        seq = _U16.unpack_from(v.buffer, 0)[0]
         if self.newest.remote_seq >= 0:
             if seq == self.newest.remote_seq:
                 self.duplicates += 1

@@ -43,7 +43,8 @@ import numpy as np
 from drivers.fri.constants import CmdFlag, ControlStrategy
 from hlrobot.config.simulator import SimulatorConfig
 from sim_server import control_laws as law
-from sim_server.inbox import ReceivedCommand
+from drivers.fri.codec import CMD_REALS_COUNT
+from sim_server.inbox import REAL_FIELDS, ReceivedCommand
 
 STRATEGY_BY_NAME = {
     "joint_position": ControlStrategy.JOINT_POSITION,
@@ -89,20 +90,25 @@ class CommandCounters:
         return dict(self.__dict__)
 
 
-def _clip(x: np.ndarray, lo: list[float], hi: list[float], out: np.ndarray) -> bool:
-    """``out[:] = clip(x, lo, hi)`` (per-entry bounds as lists); True when anything was clipped.
-
-    Plain floats: np.clip plus a comparison cost ~7 us on a 7-vector, this ~2.5 us.
-    """
-    v = x.tolist()
-    c = [a if e < a else b if e > b else e for e, a, b in zip(v, lo, hi)]
-    out[:] = c
-    return c != v
-
-
-def _bounds(lo, hi, n: int) -> tuple[list[float], list[float]]:
-    """Per-entry bounds as lists of floats (for :func:`_clip`)."""
-    return np.broadcast_to(lo, (n,)).astype(float).tolist(), np.broadcast_to(hi, (n,)).astype(float).tolist()
+#: where each command field lies in ReceivedCommand.reals (the datagram's float order)
+_REAL_SLICES: dict[str, slice] = {}
+_i = 0
+for _name, _shape in REAL_FIELDS:
+    _n = int(np.prod(_shape))
+    _REAL_SLICES[_name] = slice(_i, _i + _n)
+    _i += _n
+_FIELD_INDEX = {name: i for i, (name, _) in enumerate(REAL_FIELDS)}
+#: the flag that makes the KRC take each field of the block (cartPos has its own check)
+_FLAG_FIELDS = (
+    (int(CmdFlag.JNTPOS), "jnt_pos"), (int(CmdFlag.JNTTRQ), "add_jnt_trq"), (int(CmdFlag.JNTSTIFF), "jnt_stiffness"),
+    (int(CmdFlag.JNTDAMP), "jnt_damping"), (int(CmdFlag.TCPFT), "add_tcp_ft"), (int(CmdFlag.CARTSTIFF), "cart_stiffness"),
+    (int(CmdFlag.CARTDAMP), "cart_damping"),
+)
+_CLAMP_COUNTERS = (
+    ("jnt_pos", "jnt_pos_clamped"), ("add_jnt_trq", "add_jnt_trq_clamped"), ("jnt_stiffness", "jnt_stiffness_clamped"),
+    ("jnt_damping", "jnt_damping_clamped"), ("add_tcp_ft", "add_tcp_ft_clamped"), ("cart_stiffness", "cart_stiffness_clamped"),
+    ("cart_damping", "cart_damping_clamped"),
+)
 
 
 # plain ints: IntFlag arithmetic is slow on the per-cycle path
@@ -149,20 +155,27 @@ class KrcController:
         self.counters = CommandCounters()
         self.hold_q = np.asarray(cfg.q_initial_rad, dtype=float).copy()
         self._hold_T = self._fk(self.hold_q)
-        # setpoints of the strategies (valid while commanding)
+        self.hold_version = 0  # changes whenever hold_q (and its pose) does
+        # setpoints of the strategies (valid while commanding). The fields a command sets are views
+        # into one block laid out like the command's floats (ReceivedCommand.reals), so the
+        # cycle's command is clamped and taken with a few whole-block operations.
         n = self.n
+        self._block = np.zeros(CMD_REALS_COUNT)
+        blk = {name: self._block[sl] for name, sl in _REAL_SLICES.items()}
         self.sp_q = self.hold_q.copy()  # joint position: interpolated setpoint at the cycle start
-        self.target_q = self.hold_q.copy()  # jntPos after checks
+        self.target_q = blk["jnt_pos"]  # jntPos after checks
+        self.target_q[:] = self.hold_q
         self._last_delta = np.zeros(n)
         self._cyc_start = self.hold_q.copy()
         self._cyc_step = np.zeros(n)
-        self.k_j = np.full(n, cfg.default_joint_stiffness_nm_rad)
-        self.d_j = np.full(n, cfg.default_joint_damping)
-        self.tau_add = np.zeros(n)
-        self.T_des = self._hold_T.copy()
-        self.k_c = np.array(cfg.default_cart_stiffness, dtype=float)
-        self.d_c = np.full(6, cfg.default_cart_damping)
-        self.ft_add = np.zeros(6)  # FRI order [Fx Fy Fz Tz Ty Tx]
+        self.k_j = blk["jnt_stiffness"]
+        self.d_j = blk["jnt_damping"]
+        self.tau_add = blk["add_jnt_trq"]
+        self.T_des = self._hold_T.copy()  # cartPos after checks (block entries unused: it needs its own check)
+        self.k_c = blk["cart_stiffness"]
+        self.d_c = blk["cart_damping"]
+        self.ft_add = blk["add_tcp_ft"]  # FRI order [Fx Fy Fz Tz Ty Tx]
+        self._reset_setpoints()
         self._k_max_c = np.array(cfg.max_cart_stiffness, dtype=float)
         self._ft_max = np.array([cfg.max_add_tcp_force_n] * 3 + [cfg.max_add_tcp_torque_nm] * 3)
         self._tmp = np.zeros(n)
@@ -186,13 +199,39 @@ class KrcController:
         self._qd_stop_l = self.qd_stop.tolist()
         self._tau_max_l = tau_max.tolist()
         self._inv_qd_max_l = (1.0 / qd_max).tolist()
-        self._b_q = _bounds(self.q_soft_min, self.q_soft_max, n)
-        self._b_k_j = _bounds(0.0, cfg.max_joint_stiffness_nm_rad, n)
-        self._b_unit_j = _bounds(0.0, 1.0, n)
-        self._b_tau = _bounds(-tau_max, tau_max, n)
-        self._b_k_c = _bounds(0.0, self._k_max_c, 6)
-        self._b_unit_c = _bounds(0.0, 1.0, 6)
-        self._b_ft = _bounds(-self._ft_max, self._ft_max, 6)
+        # per-entry bounds of the command block, and which fields of it each flag covers
+        inf = np.full(12, np.inf)
+        lo = {"jnt_pos": self.q_soft_min, "cart_pos": -inf, "add_jnt_trq": -tau_max, "add_tcp_ft": -self._ft_max,
+              "jnt_stiffness": np.zeros(n), "jnt_damping": np.zeros(n), "cart_stiffness": np.zeros(6), "cart_damping": np.zeros(6)}
+        hi = {"jnt_pos": self.q_soft_max, "cart_pos": inf, "add_jnt_trq": tau_max, "add_tcp_ft": self._ft_max,
+              "jnt_stiffness": np.full(n, cfg.max_joint_stiffness_nm_rad), "jnt_damping": np.ones(n),
+              "cart_stiffness": self._k_max_c, "cart_damping": np.ones(6)}
+        self._lo, self._hi = np.zeros(CMD_REALS_COUNT), np.zeros(CMD_REALS_COUNT)
+        for name, sl in _REAL_SLICES.items():
+            self._lo[sl], self._hi[sl] = lo[name], hi[name]
+        self._take = np.zeros(CMD_REALS_COUNT, dtype=bool)  # entries of the block the latched flags set
+        self._take_bits = 0  # the same as field bits (index in REAL_FIELDS), for the compiled kernel
+        #: the compiled cycle kernel (sim_server.cycle_kernel), attached by the server: it takes commands in C
+        self.kernel = None
+        self._clamped = np.zeros(CMD_REALS_COUNT, dtype=bool)
+        self._scratch = np.zeros(CMD_REALS_COUNT)
+        self._prev_q = np.zeros(n)
+
+    def _reset_setpoints(self) -> None:
+        """Every setpoint at the KRC's own command and defaults (bumpless CMD entry)."""
+        cfg = self.cfg
+        self.sp_q[:] = self.hold_q
+        self.target_q[:] = self.hold_q
+        self._cyc_start[:] = self.hold_q
+        self._cyc_step[:] = 0.0
+        self._last_delta[:] = 0.0
+        self.k_j[:] = cfg.default_joint_stiffness_nm_rad
+        self.d_j[:] = cfg.default_joint_damping
+        self.tau_add[:] = 0.0
+        self.T_des[:] = self._hold_T
+        self.k_c[:] = cfg.default_cart_stiffness
+        self.d_c[:] = cfg.default_cart_damping
+        self.ft_add[:] = 0.0
 
     # ---- strategy and interface transitions -----------------------------------------------------
     def select_strategy(self, strategy: ControlStrategy) -> bool:
@@ -220,21 +259,16 @@ class KrcController:
         self.flags = CmdFlag(flags & ~_UNSUPPORTED & 0xFFFFFFFF)
         self._flags_int = int(self.flags)
         self._fields = self._flags_int & int(STRATEGY_FIELDS[self.strategy])
+        self._take[:] = False
+        self._take_bits = 0
+        for flag, name in _FLAG_FIELDS:
+            if self._fields & flag:
+                self._take[_REAL_SLICES[name]] = True
+                self._take_bits |= 1 << _FIELD_INDEX[name]
         self.commanding = True
         self.error_bits = 0
         self.limit_event = None
-        self.sp_q[:] = self.hold_q
-        self.target_q[:] = self.hold_q
-        self._cyc_start[:] = self.hold_q
-        self._cyc_step[:] = 0.0
-        self._last_delta[:] = 0.0
-        self.k_j[:] = self.cfg.default_joint_stiffness_nm_rad
-        self.d_j[:] = self.cfg.default_joint_damping
-        self.tau_add[:] = 0.0
-        self.T_des[:] = self._hold_T
-        self.k_c[:] = self.cfg.default_cart_stiffness
-        self.d_c[:] = self.cfg.default_cart_damping
-        self.ft_add[:] = 0.0
+        self._reset_setpoints()
         if cmd is not None:
             self.apply_command(cmd)
 
@@ -243,6 +277,7 @@ class KrcController:
         self.commanding = False
         np.clip(q_msr, self.q_soft_min, self.q_soft_max, out=self.hold_q)
         self._hold_T = self._fk(self.hold_q)
+        self.hold_version += 1
 
     # ---- commands --------------------------------------------------------------------------------
     def apply_command(self, cmd: ReceivedCommand | None) -> None:
@@ -258,26 +293,30 @@ class KrcController:
         if (cmd.flags & ~_UNSUPPORTED) != self._flags_int:
             c.flags_change_refused += 1
         f = self._fields
-        if f & _JNTPOS:
-            prev = self._tmp
-            prev[:] = self.target_q
-            if _clip(cmd.jnt_pos, *self._b_q, self.target_q):
-                c.jnt_pos_clamped += 1
-            np.subtract(self.target_q, prev, out=self._last_delta)
-        if f & _JNTSTIFF and _clip(cmd.jnt_stiffness, *self._b_k_j, self.k_j):
-            c.jnt_stiffness_clamped += 1
-        if f & _JNTDAMP and _clip(cmd.jnt_damping, *self._b_unit_j, self.d_j):
-            c.jnt_damping_clamped += 1
-        if f & _JNTTRQ and _clip(cmd.add_jnt_trq, *self._b_tau, self.tau_add):
-            c.add_jnt_trq_clamped += 1
+        if self.kernel is not None:
+            clamped = self.kernel.take_command(cmd.reals, self._take_bits)
+            if clamped:
+                for name, counter in _CLAMP_COUNTERS:
+                    if clamped & (1 << _FIELD_INDEX[name]):
+                        setattr(c, counter, getattr(c, counter) + 1)
+        else:
+            if f & _JNTPOS:
+                self._prev_q[:] = self.target_q
+            # clamp the whole block, take the flagged entries; count clamps per field (rare: looked up only then)
+            scratch, clamped = self._scratch, self._clamped
+            np.minimum(cmd.reals, self._hi, out=scratch)  # np.clip's Python wrapper costs more than both ufuncs
+            np.maximum(scratch, self._lo, out=scratch)
+            np.copyto(self._block, scratch, where=self._take)
+            np.not_equal(scratch, cmd.reals, out=clamped)
+            clamped &= self._take
+            if clamped.any():
+                for name, counter in _CLAMP_COUNTERS:
+                    if clamped[_REAL_SLICES[name]].any():
+                        setattr(c, counter, getattr(c, counter) + 1)
+            if f & _JNTPOS:
+                np.subtract(self.target_q, self._prev_q, out=self._last_delta)
         if f & _CARTPOS:
             self._take_cart_pos(cmd.cart_pos)
-        if f & _CARTSTIFF and _clip(cmd.cart_stiffness, *self._b_k_c, self.k_c):
-            c.cart_stiffness_clamped += 1
-        if f & _CARTDAMP and _clip(cmd.cart_damping, *self._b_unit_c, self.d_c):
-            c.cart_damping_clamped += 1
-        if f & _TCPFT and _clip(cmd.add_tcp_ft, *self._b_ft, self.ft_add):
-            c.add_tcp_ft_clamped += 1
 
     def _take_cart_pos(self, frame: np.ndarray) -> None:
         R = frame[:, :3]
@@ -376,9 +415,14 @@ class KrcController:
 
     def end_of_cycle_checks(self, q: np.ndarray, qd: np.ndarray) -> None:
         """Hard-stop statistics (sampled once per cycle); errors clear once the hold is at rest."""
-        if self.error_bits and not self.commanding and max(map(abs, qd.tolist())) < _REST_RAD_S:
-            self.error_bits = 0
         margin = min([min(x - lo, hi - x) for x, lo, hi in zip(q.tolist(), self._q_min_l, self._q_max_l)])
+        self.book_end_of_cycle(margin, max(map(abs, qd.tolist())))
+
+    def book_end_of_cycle(self, margin_rad: float, max_abs_qd_rad_s: float) -> None:
+        """:meth:`end_of_cycle_checks` from the smallest hard-stop margin and the largest joint speed."""
+        if self.error_bits and not self.commanding and max_abs_qd_rad_s < _REST_RAD_S:
+            self.error_bits = 0
+        margin = margin_rad
         if margin < self.min_hard_stop_margin_rad:
             self.min_hard_stop_margin_rad = margin
         if margin <= 0.0:

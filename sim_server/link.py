@@ -17,7 +17,7 @@ from typing import Callable
 import numpy as np
 
 from drivers.fri.codec import COMMAND_RX_CAPACITY, CommandView, check_command
-from drivers.fri.constants import COMMAND_SIZE, RejectReason
+from drivers.fri.constants import RejectReason
 from hlrobot.config.simulator import SimulatorConfig
 from sim_server.errors import LinkSetupError
 from sim_server.faults import FaultInjector
@@ -53,7 +53,7 @@ class KrcLink:
         self.await_refl = -1  # lockstep: the reflSeqCount being waited for
         self.await_seen = False
         #: lockstep: simulated time each measurement (by sendSeqCount) left the injector
-        self.released_at = np.zeros(1 << 16)
+        self.released_at = [0.0] * (1 << 16)  # a list: indexing it with an int is ~10x cheaper than numpy
         self._slice_s = cfg.wait_slice_s
 
     @staticmethod
@@ -145,15 +145,21 @@ class KrcLink:
                 self._reject(RejectReason.FOREIGN_SOURCE)
                 continue
             refl = _U16.unpack_from(self.rx.buffer, 2)[0] if n >= 4 else -1
-            # only a valid command ends a lockstep wait: garbage that happens to carry the awaited
-            # reflSeqCount (and the command size) must not let the step run before the real answer
-            if refl == self.await_refl and n == COMMAND_SIZE and check_command(self.rx, n) is RejectReason.NONE:
-                self.await_seen = True
             t = now_s if tag is None or refl < 0 else tag(refl)
-            if self.inj.active:
+            if self.inj.active:  # validated when the injector delivers it
+                # only a valid command ends a lockstep wait: garbage that happens to carry the awaited
+                # reflSeqCount (and the command size) must not let the step run before the real answer
+                if refl == self.await_refl and check_command(self.rx, n) is RejectReason.NONE:
+                    self.await_seen = True
                 self.inj.push(bytes(self._rx_mv[:n]), t)
+                continue
+            reason = check_command(self.rx, n)
+            if reason is RejectReason.NONE:
+                if refl == self.await_refl:
+                    self.await_seen = True
+                handler(self.rx, t)
             else:
-                self._deliver(n, t, handler)
+                self._reject(reason)
 
     def deliver_due(self, now_s: float, handler: CommandHandler, use_due_time: bool) -> None:
         """Hand the injector's incoming datagrams due at ``now_s`` to validation and ``handler``."""

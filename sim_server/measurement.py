@@ -27,53 +27,78 @@ from sim_server.control_laws import FRI_FT_TO_XYZ, ArmSnapshot
 #: J rows [vx vy vz wx wy wz] -> FRI rows X Y Z RZ RY RX
 FRI_JACOBIAN_ROWS = np.array([0, 1, 2, 5, 4, 3])
 _ROT_REVERSED = slice(5, 2, -1)  # rows wx wy wz -> RZ RY RX (FRI_JACOBIAN_ROWS[3:] as a slice: no fancy-index copy)
+_EYE34 = np.eye(4)[:3]
 POWER_ALL_DRIVES = 0x7F
 TEMPERATURE_C = 30.0
 
 
 class MeasurementWriter:
-    """Owns one measurement buffer; :meth:`fill_state` (after the physics step) and :meth:`fill_status` (at the send) rewrite it, :attr:`payload` is what goes out."""
+    """Owns one measurement buffer; :attr:`payload` is what goes out.
+
+    Right after the physics step: :meth:`fill_arm` and :meth:`fill_joint_offset` (or the compiled
+    kernel's ``write_measurement``, which writes the same fields), :meth:`fill_contacts`,
+    :meth:`fill_krc_hold` and :meth:`fill_cart_offset`; at the send: :meth:`fill_status`. Fields
+    that rarely change are written only when they do.
+    """
 
     def __init__(self, cfg: SimulatorConfig) -> None:
         self.view = MeasurementView(bytearray(MEASUREMENT_SIZE))
         self.payload = memoryview(self.view.buffer)[:MEASUREMENT_SIZE]
         v = self.view
         v.temperature[:] = TEMPERATURE_C
+        v.cmd_cart_pos_fri_offset[:] = _EYE34
         self._cycle_s = cfg.cycle_s
-        self._ft = np.zeros(6)
-        self._T = np.eye(4)
+        self._contact_written = False
+        self._hold_version = -1
+        self._cart_offset_written = False
 
-    def fill_state(
-        self,
-        *,
-        arm: ArmSnapshot,
-        tau_msr: np.ndarray,
-        tau_ext: np.ndarray,
-        cmd_q: np.ndarray,
-        cmd_q_offset: np.ndarray,
-        cmd_pose: np.ndarray,
-        cmd_pose_offset: np.ndarray,
-    ) -> None:
-        """The arm and command fields (``data``): known as soon as the physics step is done."""
+    def fill_arm(self, arm: ArmSnapshot, tau_msr: np.ndarray) -> None:
+        """msrJntPos, msrCartPos, msrJntTrq, jacobian, massMatrix, gravity (the compiled kernel's
+        ``write_measurement`` is the same in C)."""
         v = self.view
         v.msr_jnt_pos[:] = arm.q
         v.msr_cart_pos[:] = arm.T[:3]
-        v.cmd_jnt_pos[:] = cmd_q
-        v.cmd_jnt_pos_fri_offset[:] = cmd_q_offset
-        v.cmd_cart_pos[:] = cmd_pose[:3]
-        v.cmd_cart_pos_fri_offset[:] = cmd_pose_offset[:3]
         v.msr_jnt_trq[:] = tau_msr
-        v.est_ext_jnt_trq[:] = tau_ext
-        if any(tau_ext.tolist()):  # plain floats: ndarray.any() costs ~3 us
-            ft = np.linalg.lstsq(arm.J.T, tau_ext, rcond=1e-6)[0]
-            v.est_ext_tcp_ft[:] = ft[FRI_FT_TO_XYZ]
-        else:
-            v.est_ext_tcp_ft[:] = 0.0
         J = arm.J
         v.jacobian[:3] = J[:3]
         v.jacobian[3:] = J[_ROT_REVERSED]
         v.mass_matrix[:] = arm.M
         v.gravity[:] = arm.g
+
+    def fill_contacts(self, tau_ext: np.ndarray, J: np.ndarray, touching: bool = True) -> None:
+        """estExtJntTrq and the flange wrench that explains it (zeros without contact);
+        ``touching`` False: the contact monitor saw none (``tau_ext`` is zero)."""
+        v = self.view
+        if touching and any(tau_ext.tolist()):  # plain floats: ndarray.any() costs ~3 us
+            v.est_ext_jnt_trq[:] = tau_ext
+            ft = np.linalg.lstsq(J.T, tau_ext, rcond=1e-6)[0]
+            v.est_ext_tcp_ft[:] = ft[FRI_FT_TO_XYZ]
+            self._contact_written = True
+        elif self._contact_written:
+            v.est_ext_jnt_trq[:] = 0.0
+            v.est_ext_tcp_ft[:] = 0.0
+            self._contact_written = False
+
+    def fill_krc_hold(self, hold_version: int, cmd_q: np.ndarray, cmd_pose: np.ndarray) -> None:
+        """cmdJntPos / cmdCartPos: the KRC's own command, rewritten when ``hold_version`` changes."""
+        if hold_version != self._hold_version:
+            v = self.view
+            v.cmd_jnt_pos[:] = cmd_q
+            v.cmd_cart_pos[:] = cmd_pose[:3]
+            self._hold_version = hold_version
+
+    def fill_joint_offset(self, cmd_q_offset: np.ndarray | None) -> None:
+        """cmdJntPosFriOffset (``None``: zero); the compiled kernel writes it in ``write_measurement``."""
+        self.view.cmd_jnt_pos_fri_offset[:] = 0.0 if cmd_q_offset is None else cmd_q_offset
+
+    def fill_cart_offset(self, cmd_pose_offset: np.ndarray | None) -> None:
+        """cmdCartPosFriOffset (``None``: identity, written once)."""
+        if cmd_pose_offset is not None:
+            self.view.cmd_cart_pos_fri_offset[:] = cmd_pose_offset[:3]
+            self._cart_offset_written = True
+        elif self._cart_offset_written:
+            self.view.cmd_cart_pos_fri_offset[:] = _EYE34
+            self._cart_offset_written = False
 
     def fill_status(
         self,

@@ -184,8 +184,9 @@ class ArmPhysics:
         self._prepared = False
         self.steps += 1
 
-    def check(self) -> None:
-        """Raise :class:`SimulationError` if the physics diverged (call once per cycle)."""
+    def check(self, finite: bool | None = None) -> None:
+        """Raise :class:`SimulationError` if the physics diverged (call once per cycle); ``finite``:
+        whether q and qd are finite, when already known (the compiled kernel reports it)."""
         d = self.data
         self.applied_tau[:] = self._ctrl
         now = self._warnings.tolist()  # plain ints: comparing lists is cheaper than numpy's != and any()
@@ -196,7 +197,9 @@ class ArmPhysics:
             self.counted_warnings += sum(now[w] - last[w] for w in _COUNTED_WARNINGS)
             self._warn_last = now
         # a sum of Python floats is finite iff every entry is (two numpy sums cost ~4 us)
-        if fatal or not math.isfinite(sum(self.snapshot.q.tolist()) + sum(self.snapshot.qd.tolist())):
+        if finite is None:
+            finite = math.isfinite(sum(self.snapshot.q.tolist()) + sum(self.snapshot.qd.tolist()))
+        if fatal or not finite:
             raise SimulationError(
                 "the physics diverged",
                 time_s=round(float(d.time), 6),

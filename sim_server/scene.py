@@ -87,6 +87,7 @@ class ContactMonitor:
         self.n_contacts = 0
         self.max_penetration_m = 0.0
         self.stats = ContactStats()
+        self.touching = False  # the last update saw contacts (its outputs may be non-zero)
         self._f6 = np.zeros(6)
         self._jacp = np.zeros((3, model.nv))
         self._jacr = np.zeros((3, model.nv))
@@ -94,9 +95,12 @@ class ContactMonitor:
 
     def update(self, data: mujoco.MjData) -> None:
         """Read the contacts of the last ``mj_step2`` (call before the next ``mj_step1``)."""
+        if data.ncon == 0 and not self.touching:
+            return  # nothing now, nothing to clear
         self.tau_ext[:] = 0.0
         self.n_contacts = 0
         self.max_penetration_m = 0.0
+        self.touching = data.ncon > 0
         if data.ncon == 0:
             return
         m, f6 = self.model, self._f6

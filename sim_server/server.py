@@ -44,7 +44,7 @@ from sim_server.krc_controller import KrcController
 from sim_server.krl_program import KrlRequests, make_krl_program
 from sim_server.link import KrcLink
 from sim_server.measurement import MeasurementWriter
-from sim_server.pacing import RealtimePacer, set_realtime_priority, tighten_timer_slack
+from sim_server.pacing import DeviationHistogram, RealtimePacer, set_realtime_priority, tighten_timer_slack
 from sim_server.physics import ArmPhysics
 from sim_server.quality import LinkStatistics, rate_quality
 
@@ -57,6 +57,8 @@ _STOP_POLL_S = 0.05
 #: enum names for the per-cycle counters (``Enum.name`` is a property: ~0.5 us a read)
 _QUALITY_NAME = {q: q.name for q in FriQuality}
 _STATE_NAME = {st: st.name for st in FriState}
+#: which setpoint cmdJntPosFriOffset reports in CMD (the compiled kernel's write_measurement codes)
+_OFFSET_SOURCE = {ControlStrategy.JOINT_POSITION: 1, ControlStrategy.JOINT_IMPEDANCE: 2, ControlStrategy.CARTESIAN_IMPEDANCE: 0}
 
 
 def resolve_mount(mount: MountConfig | np.ndarray | str) -> np.ndarray:
@@ -112,7 +114,7 @@ class SimServer:
         self.viewer = viewer
         self._realtime = config.timing == "realtime"
         self._send_seq = 0
-        self._sent_at = np.zeros(1 << 16)
+        self._sent_at = [0.0] * (1 << 16)  # send time by sendSeqCount (a list: cheap int indexing)
         self._packet_open = False
         self._cur_seq = -1
         self._cur_answered = False
@@ -133,11 +135,13 @@ class SimServer:
         self._wall_end = 0.0
         self._cpu_start = 0.0
         self._cpu_used = 0.0  # process CPU time inside run() [s]
+        self.cycle_cpu = DeviationHistogram()  # CPU time of this thread per cycle [s]
+        self._cycle_cpu_ns = 0
         self._last_viewer_sync = 0.0
         self.running = False
         self._scheduling = "normal"
         if config.physics_kernel == "compiled":
-            p.kernel = build_cycle_kernel(p, self.krc)
+            p.kernel = self.krc.kernel = build_cycle_kernel(p, self.krc, self.writer.view)
         p.prepare(kinematics=True)
 
     # ---- addresses and control (thread-safe) -----------------------------------------------------------
@@ -201,6 +205,7 @@ class SimServer:
             on_ready(self)
         self._wall_start = time.monotonic()
         self._cpu_start = time.process_time()
+        self._cycle_cpu_ns = time.thread_time_ns()
         self.pacer.start(self._wall_start)
         try:
             while True:
@@ -229,6 +234,10 @@ class SimServer:
         return self.summary()
 
     def _one_cycle(self) -> None:
+        # CPU per cycle, from one clock read per cycle (blocking waits cost no CPU)
+        cpu_ns = time.thread_time_ns()
+        self.cycle_cpu.add((cpu_ns - self._cycle_cpu_ns) * 1e-9)
+        self._cycle_cpu_ns = cpu_ns
         t_sim = self.cycle * self.cfg.cycle_s
         self._handle_api_requests()
         if self._packet_open:
@@ -274,9 +283,8 @@ class SimServer:
         if not self._state_filled:  # no step since the last send, or a transition changed the KRC's command
             self._fill_state()
         self._state_filled = False
-        to_int = self.writer.view.krl_int
-        to_int[:] = 0
-        self.krl.write(to_int, self.fsm.state, krc.strategy, ending=self._ending > 0)
+        # each convention writes its own entries every cycle; the others stay 0 from the start
+        self.krl.write(self.writer.view.krl_int, self.fsm.state, krc.strategy, ending=self._ending > 0)
         self.writer.fill_status(
             send_seq=seq,
             refl_seq=max(self.inbox.newest.remote_seq, 0),
@@ -316,16 +324,16 @@ class SimServer:
         """The measurement's arm and command fields. Called right after the physics step, so in
         realtime this work is done before the deadline rather than between it and the send;
         :meth:`_on_transition` and :meth:`_open` invalidate it (the KRC's own command changed)."""
-        krc, p = self.krc, self.physics
-        self.writer.fill_state(
-            arm=p.snapshot,
-            tau_msr=p.applied_tau,
-            tau_ext=p.contacts.tau_ext,
-            cmd_q=krc.hold_q,
-            cmd_q_offset=krc.fri_offset(self._tmp7),
-            cmd_pose=krc.hold_pose_base,
-            cmd_pose_offset=krc.cart_fri_offset(self._tmp44),
-        )
+        krc, p, w = self.krc, self.physics, self.writer
+        cart = krc.strategy is ControlStrategy.CARTESIAN_IMPEDANCE
+        if p.kernel is not None:
+            p.kernel.write_measurement(_OFFSET_SOURCE[krc.strategy] if krc.commanding else 0)
+        else:
+            w.fill_arm(p.prepare(kinematics=True), p.applied_tau)
+            w.fill_joint_offset(krc.fri_offset(self._tmp7) if krc.commanding and not cart else None)
+        w.fill_contacts(p.contacts.tau_ext, p.snapshot.J, p.contacts.touching)
+        w.fill_krc_hold(krc.hold_version, krc.hold_q, krc.hold_pose_base)
+        w.fill_cart_offset(krc.cart_fri_offset(self._tmp44) if krc.commanding and cart else None)
         self._state_filled = True
 
     def _close_packet(self) -> None:
@@ -397,8 +405,8 @@ class SimServer:
     def _lockstep_tag(self, refl: int) -> float:
         """Simulated arrival time of an answer: when the measurement it reflects left the injector."""
         if self.link.out.active:
-            return float(self.link.released_at[refl])
-        return float(self._sent_at[refl])
+            return self.link.released_at[refl]
+        return self._sent_at[refl]
 
     # ---- deciding --------------------------------------------------------------------------------------
     def _decide(self, t_sim: float) -> None:
@@ -448,20 +456,22 @@ class SimServer:
         krc.begin_cycle()
         kernel = p.kernel
         if kernel is not None:
-            sat_steps, sat_mask, v_ratio, trip, _ = kernel.run(law_code(krc), krc.checking_limits)
+            sat_steps, sat_mask, v_ratio, trip, finite, margin, qd_abs = kernel.run(law_code(krc), krc.checking_limits)
             krc.book_kernel_cycle(sat_steps, sat_mask, v_ratio, trip)
             p.steps += p.substeps
+            krc.end_cycle()
+            p.check(finite)
+            krc.book_end_of_cycle(margin, qd_abs)
         else:  # the Python reference of the same cycle
             kin = krc.commanding and krc.strategy is ControlStrategy.CARTESIAN_IMPEDANCE
             for i in range(p.substeps):
                 s = p.prepare(kinematics=kin)
                 p.step(krc.servo_torque(s, i))
                 krc.monitor(p.q, p.qd, p.qacc, p.dt)
-        krc.end_cycle()
-        p.check()
-        krc.end_of_cycle_checks(p.q, p.qd)
+            krc.end_cycle()
+            p.check()
+            krc.end_of_cycle_checks(p.q, p.qd)
         p.update_contacts()
-        p.prepare(kinematics=True)
 
     # ---- interface open / close ------------------------------------------------------------------------
     def _open(self, reason: str) -> None:
@@ -555,6 +565,7 @@ class SimServer:
             "real_time_factor": round(sim_t / wall, 3),
             "cpu_time_s": round(self._cpu_used, 3),
             "cpu_us_per_cycle": round(1e6 * self._cpu_used / self.cycle, 1) if self.cycle else 0.0,
+            "cycle_cpu_us": self.cycle_cpu.as_dict(),
             "local_port": self.local_port,
             "remote": f"{self.remote_address[0]}:{self.remote_address[1]}",
             "mailbox": cfg.mailbox,

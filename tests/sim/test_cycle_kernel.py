@@ -42,8 +42,13 @@ def _assert_same(a: SimServer, b: SimServer, rtol: float = 1e-9, atol: float = 1
     sa, sb = _state(a), _state(b)
     for k in sa:
         np.testing.assert_allclose(sa[k], sb[k], rtol=rtol, atol=atol, err_msg=k)
+    for s in (a, b):
+        s._fill_state()
+    for field in ("msr_jnt_pos", "msr_cart_pos", "msr_jnt_trq", "jacobian", "mass_matrix", "gravity", "cmd_jnt_pos", "cmd_jnt_pos_fri_offset",
+                  "cmd_cart_pos", "cmd_cart_pos_fri_offset"):
+        np.testing.assert_allclose(getattr(a.writer.view, field), getattr(b.writer.view, field), rtol=1e-6, atol=1e-6, err_msg=field)
     ka, kb = a.krc, b.krc
-    assert ka.counters.saturated_steps == kb.counters.saturated_steps
+    assert ka.counters == kb.counters
     assert ka.max_velocity_ratio == pytest.approx(kb.max_velocity_ratio, rel=1e-9)
     assert ka.limit_event == kb.limit_event
 
@@ -199,6 +204,30 @@ def test_torque_saturation_is_booked_the_same():
         j = int(np.argmax(np.abs(a.physics.prepare().g)))
         _run((a, b), 5, cmd)
         assert a.krc.counters.saturated_steps == 10 and a.krc.warning_bits == 1 << j
+        _assert_same(a, b)
+    finally:
+        _close(a, b)
+
+
+def test_command_clamps_are_taken_and_counted_the_same():
+    a, b = _pair()
+    try:
+        flags = int(CmdFlag.JNTPOS | CmdFlag.JNTTRQ | CmdFlag.JNTSTIFF | CmdFlag.JNTDAMP)
+        _enter((a, b), ControlStrategy.JOINT_IMPEDANCE, ReceivedCommand(remote_seq=1, flags=flags))
+
+        def cmd(k, s):
+            c = ReceivedCommand(remote_seq=k + 2, flags=flags)
+            c.jnt_pos[:] = s.physics.q
+            c.jnt_pos[3] = 10.0 if k % 3 == 0 else s.physics.q[3]  # beyond the soft limit every third cycle
+            c.jnt_stiffness[:] = [1e6, -5.0, 100, 100, 100, 100, 100]
+            c.jnt_damping[:] = [2.0, 0.5, 0.5, 0.5, 0.5, 0.5, -1.0]
+            c.add_jnt_trq[:] = 0.5
+            return c
+
+        _run((a, b), 30, cmd)
+        n = a.krc.counters
+        assert (n.jnt_pos_clamped, n.jnt_stiffness_clamped, n.jnt_damping_clamped, n.add_jnt_trq_clamped) == (10, 30, 30, 0)
+        assert a.krc.k_j[0] == a.cfg.max_joint_stiffness_nm_rad and a.krc.k_j[1] == 0.0 and a.krc.d_j[6] == 0.0
         _assert_same(a, b)
     finally:
         _close(a, b)
