@@ -11,20 +11,17 @@ The answer window of a cycle closes :attr:`RealtimePacer.step_guard_s` before th
 times the mean duration of decide + physics step, plus 50 us, at most half a cycle), so a cycle
 without an answer still sends its measurement on time.
 
-Linux adds up to 50 us of timer slack to every timed wait of a normal thread;
-:func:`tighten_timer_slack` asks for 1 us.
+Linux adds up to 50 us of timer slack to every timed wait of a normal thread; the server asks
+for 1 us through :class:`hlrobot.runtime.realtime_setup.RealtimeSetup`.
 """
 
 from __future__ import annotations
 
-import ctypes
 import math
 import os
-import sys
 
 import numpy as np
 
-_PR_SET_TIMERSLACK = 29
 #: histogram resolution and range of period deviations
 _BIN_S = 1e-6
 _NBINS = 100_000
@@ -32,16 +29,6 @@ _NBINS = 100_000
 _GUARD_FACTOR = 1.5
 _GUARD_MARGIN_S = 50e-6
 _STEP_EMA_GAIN = 0.05
-
-
-def tighten_timer_slack(slack_ns: int = 1000) -> bool:
-    """Set this thread's timer slack (Linux only); returns whether it worked."""
-    if not sys.platform.startswith("linux"):
-        return False
-    try:
-        return ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_TIMERSLACK, slack_ns, 0, 0, 0) == 0
-    except (OSError, AttributeError):
-        return False
 
 
 def set_realtime_priority(priority: int) -> str | None:

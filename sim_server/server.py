@@ -21,7 +21,6 @@ delays included), which makes runs deterministic for a deterministic remote.
 from __future__ import annotations
 
 import dataclasses
-import gc
 import logging
 import threading
 import time
@@ -44,7 +43,8 @@ from sim_server.krc_controller import KrcController
 from sim_server.krl_program import KrlRequests, make_krl_program
 from sim_server.link import KrcLink
 from sim_server.measurement import MeasurementWriter
-from sim_server.pacing import DeviationHistogram, RealtimePacer, set_realtime_priority, tighten_timer_slack
+from hlrobot.runtime.realtime_setup import RealtimeSettings, RealtimeSetup
+from sim_server.pacing import DeviationHistogram, RealtimePacer, set_realtime_priority
 from sim_server.physics import ArmPhysics
 from sim_server.quality import LinkStatistics, rate_quality
 
@@ -140,6 +140,7 @@ class SimServer:
         self._last_viewer_sync = 0.0
         self.running = False
         self._scheduling = "normal"
+        self.process_setup: dict[str, object] = {}  # what RealtimeSetup applied in run()
         if config.physics_kernel == "compiled":
             p.kernel = self.krc.kernel = build_cycle_kernel(p, self.krc, self.writer.view)
         p.prepare(kinematics=True)
@@ -188,10 +189,17 @@ class SimServer:
         ``on_ready`` is called once the interface is open, before the first cycle. Returns :meth:`summary`."""
         if stop_event is not None:
             self._stop = stop_event
+        cfg = self.cfg
+        settings = RealtimeSettings(
+            cpus=cfg.cpu_affinity, slice_us=cfg.scheduler_slice_us, freeze_gc=True, switch_interval_s=None,
+            timer_slack_ns=1000 if self._realtime else None,
+        )
+        with RealtimeSetup(settings) as setup:
+            self.process_setup = setup.applied
+            return self._run(max_cycles, on_ready)
+
+    def _run(self, max_cycles: int | None, on_ready: Callable[["SimServer"], None] | None) -> dict[str, object]:
         if self._realtime:
-            gc.collect()
-            gc.freeze()  # set-up objects leave the collector's generations: shorter GC pauses in the loop
-            tighten_timer_slack()
             if self.cfg.realtime_priority is not None:
                 problem = set_realtime_priority(self.cfg.realtime_priority)
                 if problem is not None:
@@ -600,6 +608,7 @@ class SimServer:
             "faults": {"to_remote": self.link.out.counters.as_dict(), "from_remote": self.link.inj.counters.as_dict()},
             "errors": list(self._errors),
         }
+        out["process_setup"] = dict(self.process_setup)
         if cfg.timing == "realtime":
             out["pacing"] = {**self.pacer.as_dict(), "scheduling": self._scheduling}
         return out

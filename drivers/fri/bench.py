@@ -1,8 +1,9 @@
 """Codec benchmark: the per-cycle decode + encode work of the FRI driver, without sockets.
 
 ``hlrobot bench codec`` calls :func:`run_codec_benchmark`; ``tools/bench_codec.py`` prints it.
-Decode = validate the measurement, unpack it into a RobotState (with the axis reorderings) and
-update the joint velocity estimate. Encode = write a joint-impedance Command into the command
+Decode = validate the measurement (one unpack of the header and scalars, the float bits), fill a
+RobotState (one conversion and one gather with the axis reorderings) and update the joint
+velocity estimate. Encode = write a joint-impedance Command into the command
 datagram, check it is finite, fill the KRL mailbox and the header. These are the same calls the
 driver makes on its hot path; socket time is not included.
 """
@@ -15,10 +16,10 @@ from typing import Any
 
 import numpy as np
 
-from drivers.fri.codec import COMMAND_SIZE, MEASUREMENT_RX_CAPACITY, CommandView, MeasurementView, check_measurement
+from drivers.fri.codec import COMMAND_SIZE, MEASUREMENT_RX_CAPACITY, CommandView, MeasurementView, unpack_measurement
 from drivers.fri.constants import MEASUREMENT_SIZE, STRATEGY_CMD_FLAGS, ControlStrategy, RejectReason
 from drivers.fri.mailbox import MailboxRequest, make_mailbox
-from drivers.fri.mapping import encode_command, measurement_to_state, unpack_intf_robot
+from drivers.fri.mapping import MeasurementDecoder, encode_command
 from drivers.fri.velocity import JointVelocityEstimator
 from hlrobot.driver.command import Command, CommandMode
 from hlrobot.driver.state import RobotState
@@ -51,6 +52,7 @@ def run_codec_benchmark(n_cycles: int = 20000, warmup: int = 1000) -> dict[str, 
     tx = CommandView(bytearray(COMMAND_SIZE))
     tx.cmd_flags = int(STRATEGY_CMD_FLAGS[ControlStrategy.JOINT_IMPEDANCE])
     state = RobotState()
+    decoder = MeasurementDecoder()
     velocity = JointVelocityEstimator(7, 100.0, 0.1)
     cmd = Command(mode=CommandMode.JOINT_IMPEDANCE)
     cmd.q_rad[:] = 0.1
@@ -64,10 +66,10 @@ def run_codec_benchmark(n_cycles: int = 20000, warmup: int = 1000) -> dict[str, 
         seq = i & 0xFFFF
         msr.set_header(seq, seq)
         t0 = clock()
-        if check_measurement(msr, MEASUREMENT_SIZE) is not RejectReason.NONE:
+        reason, scalars = unpack_measurement(msr, MEASUREMENT_SIZE)
+        if reason is not RejectReason.NONE:
             raise RuntimeError("benchmark measurement is invalid")
-        scalars = unpack_intf_robot(msr)
-        measurement_to_state(msr, scalars, state)
+        decoder.decode(msr, scalars, state)
         state.qd_rad_s[:] = velocity.update(state.q_rad, scalars[3])
         t1 = clock()
         encode_command(cmd, strategy, tx)

@@ -134,6 +134,9 @@ CMD_DATA_DTYPE = _struct_dtype(
 #: The command datagram (remote -> KRC), 376 bytes.
 CMD_DTYPE = _struct_dtype([("head", HEAD_DTYPE, 0), ("krl", KRL_DTYPE, 8), ("cmd", CMD_DATA_DTYPE, 140)], COMMAND_SIZE)
 
+#: the measurement's data section (msrJntPos .. gravity): 175 float32 without a gap
+MSR_DATA_OFFSET = 216
+MSR_DATA_FLOATS = 700 // 4
 #: cmd.jntPos .. cmd.cartDamping: 58 float32 without a gap (offset of jntPos, count)
 CMD_REALS_OFFSET = 140 + 4
 CMD_REALS_COUNT = (236 - 4) // 4
@@ -270,6 +273,8 @@ class MeasurementView(_DatagramView):
         self.jacobian: np.ndarray = data["jacobian"][0]  # [6, 7], rows X Y Z RZ RY RX
         self.mass_matrix: np.ndarray = data["massMatrix"][0]  # [7, 7]
         self.gravity: np.ndarray = data["gravity"][0]  # [7] Nm
+        #: msrJntPos .. gravity as one float32[175] view (contiguous): one conversion reads them all
+        self.data_floats: np.ndarray = np.frombuffer(self.buffer, dtype=_F4, count=MSR_DATA_FLOATS, offset=MSR_DATA_OFFSET)
         self._words = np.frombuffer(self.buffer, dtype=_U4, count=MEASUREMENT_SIZE // 4)
         self._scratch = np.empty(MEASUREMENT_SIZE // 4, dtype=np.uint32)
 
@@ -349,20 +354,30 @@ _CMD_EXPONENT_MASK = _exponent_mask(CMD_DTYPE)
 
 def check_measurement(view: MeasurementView, nbytes: int) -> RejectReason:
     """Validate the measurement datagram of ``nbytes`` bytes in ``view.buffer``; never raises."""
+    return unpack_measurement(view, nbytes)[0]
+
+
+#: head (4 x u16) and intf/robot scalars (see INTF_ROBOT_SCALARS) in one call
+_HEAD_AND_SCALARS = struct.Struct("<4H" + f"{INTF_ROBOT_SCALARS_OFFSET - 8}x" + INTF_ROBOT_SCALARS.format.lstrip("<"))
+
+
+def unpack_measurement(view: MeasurementView, nbytes: int) -> tuple[RejectReason, tuple | None]:
+    """:func:`check_measurement`, also returning the intf/robot scalars of a valid datagram (the
+    tuple of :data:`INTF_ROBOT_SCALARS`: timestamp, state, quality, ... warning), from the same
+    single unpack the checks read; ``(reason, None)`` for an invalid one. Never raises."""
     if nbytes != MEASUREMENT_SIZE:
-        return RejectReason.TRUNCATED if nbytes < MEASUREMENT_SIZE else RejectReason.OVERSIZED
-    buf = view.buffer
-    _, _, packet_size, datagram_id = _HEADER.unpack_from(buf, 0)
-    if datagram_id != MEASUREMENT_DATAGRAM_ID:
-        return RejectReason.WRONG_DATAGRAM_ID
-    if packet_size != MEASUREMENT_SIZE:
-        return RejectReason.WRONG_PACKET_SIZE
-    state, quality = _U16_PAIR.unpack_from(buf, 144)
-    if state > _MAX_STATE or quality > _MAX_QUALITY or _U16.unpack_from(buf, 182)[0] > _MAX_CONTROL:
-        return RejectReason.BAD_ENUM
+        return (RejectReason.TRUNCATED if nbytes < MEASUREMENT_SIZE else RejectReason.OVERSIZED), None
+    f = _HEAD_AND_SCALARS.unpack_from(view.buffer, 0)
+    if f[3] != MEASUREMENT_DATAGRAM_ID:
+        return RejectReason.WRONG_DATAGRAM_ID, None
+    if f[2] != MEASUREMENT_SIZE:
+        return RejectReason.WRONG_PACKET_SIZE, None
+    scalars = f[4:]
+    if scalars[1] > _MAX_STATE or scalars[2] > _MAX_QUALITY or scalars[12] > _MAX_CONTROL:
+        return RejectReason.BAD_ENUM, None
     if not view.floats_finite():
-        return RejectReason.NOT_FINITE
-    return RejectReason.NONE
+        return RejectReason.NOT_FINITE, None
+    return RejectReason.NONE, scalars
 
 
 def check_command(view: CommandView, nbytes: int) -> RejectReason:

@@ -26,12 +26,13 @@ from __future__ import annotations
 import math
 import select
 import socket
+import struct
 import time
 from typing import Any
 
 import numpy as np
 
-from drivers.fri.codec import COMMAND_SIZE, MEASUREMENT_RX_CAPACITY, CommandView, MeasurementView, check_measurement
+from drivers.fri.codec import COMMAND_SIZE, MEASUREMENT_RX_CAPACITY, CommandView, MeasurementView, unpack_measurement
 from drivers.fri.constants import (
     MAX_CYCLE_S,
     MIN_CYCLE_S,
@@ -45,13 +46,12 @@ from drivers.fri.link_stats import LinkStats
 from drivers.fri.mailbox import MailboxConvention, MailboxRequest, make_mailbox
 from drivers.fri.mapping import (
     HoldGains,
+    MeasurementDecoder,
     clear_command,
     encode_command,
     encode_hold,
     encode_mirror,
     hold_into_command,
-    measurement_to_state,
-    unpack_intf_robot,
 )
 from drivers.fri.velocity import JointVelocityEstimator
 from hlrobot.config.driver import FriDriverConfig
@@ -60,6 +60,7 @@ from hlrobot.driver.errors import ActivationError, ConfigureError, DriverError, 
 from hlrobot.driver.interface import Driver, LifecycleState, ReadStatus, WriteStatus
 from hlrobot.driver.state import RobotState
 
+_U16 = struct.Struct("<H")
 _SEQ_MASK = 0xFFFF
 _SEQ_HALF = 0x8000  # wrap-aware comparison: a difference below half the range means "newer"
 _MAX_DRAIN = 1024  # datagrams per drain; bounds the work a flood can cause in one read
@@ -113,7 +114,9 @@ class FriDriver(Driver):
         self._pending = False  # the last accepted measurement is not answered yet
         self._cand_resync = False  # the drain's candidate starts a new sequence origin
         self._cand_addr: Any = None
+        self._cand_scalars: tuple = ()
         self._cand_recv_ns = 0
+        self._decoder = MeasurementDecoder()
         # Send side.
         self._tx = CommandView(bytearray(COMMAND_SIZE))
         self._send_seq = initial_send_seq & _SEQ_MASK
@@ -338,12 +341,12 @@ class FriDriver(Driver):
                 stats.on_reject(RejectReason.FOREIGN_SOURCE)
                 rejected = True
                 continue
-            reason = check_measurement(view, n)
+            reason, scalars = unpack_measurement(view, n)
             if reason:
                 stats.on_reject(reason)
                 rejected = True
                 continue
-            seq = view.send_seq_count
+            seq = _U16.unpack_from(view.buffer, 0)[0]
             resync = False
             if ref is not None:
                 d = (seq - ref) & _SEQ_MASK
@@ -373,6 +376,7 @@ class FriDriver(Driver):
             # the first read, only the first saw ref None; the restart must stick for the candidate.
             self._cand_resync = resync or ref is None or (self._cand_resync and cand_is_new)
             self._cand_addr = addr
+            self._cand_scalars = scalars
             self._cand_recv_ns = time.monotonic_ns()
             ref = seq
         if received:
@@ -385,13 +389,13 @@ class FriDriver(Driver):
 
     def _accept(self, state: RobotState) -> ReadStatus:
         view = self._views[self._cur]
-        scalars = unpack_intf_robot(view)
-        seq = view.send_seq_count
+        scalars = self._cand_scalars
+        seq = _U16.unpack_from(view.buffer, 0)[0]
         restart = self._cand_resync
         seq_delta = 0 if restart else (seq - self._last_seq) & _SEQ_MASK  # type: ignore[operator]
         if self._pending:
             self.stats.unanswered += 1
-        measurement_to_state(view, scalars, state)
+        self._decoder.decode(view, scalars, state)
         t_ns = self._cand_recv_ns
         state.t_recv_ns = t_ns
         if restart:

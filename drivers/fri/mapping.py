@@ -19,11 +19,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from drivers.fri.codec import INTF_ROBOT_SCALARS, INTF_ROBOT_SCALARS_OFFSET, CommandView, MeasurementView
-from drivers.fri.constants import COMMAND_SIZE, ControlStrategy
-from hlrobot.driver.command import Command
-from hlrobot.driver.state import InterfaceMode, LinkQuality, RobotState
+import struct
 
+from drivers.fri.codec import INTF_ROBOT_SCALARS, INTF_ROBOT_SCALARS_OFFSET, MSR_DATA_DTYPE, MSR_DATA_FLOATS, CommandView, MeasurementView, field_layout
+from drivers.fri.constants import COMMAND_SIZE, NUM_JOINTS, ControlStrategy
+from hlrobot.driver.command import Command
+from hlrobot.driver.state import STATE_ARRAYS, InterfaceMode, LinkQuality, RobotState, state_block_layout
+
+_U16 = struct.Struct("<H")
 _REV = slice(5, 2, -1)  # wire rotational part [z y x] <-> hlrobot [x y z]
 _LAST_ROW = np.array([0.0, 0.0, 0.0, 1.0])
 _MODES = tuple(InterfaceMode)  # index = intf.state (bounded by check_measurement)
@@ -48,33 +51,78 @@ def unpack_intf_robot(view: MeasurementView) -> tuple:
     return INTF_ROBOT_SCALARS.unpack_from(view.buffer, INTF_ROBOT_SCALARS_OFFSET)
 
 
+def _wire_index() -> tuple[np.ndarray, slice, slice]:
+    """Where each entry of the measured part of RobotState.block comes from in the wire's data
+    section (float32[175], then the constants 0 and 1): axis reorderings, and the last row of
+    T_base_flange, are in the index. Also the slices of q_cmd_rad (in the block) and of
+    cmdJntPosFriOffset (in the wire), which are added after the gather."""
+    wire = {name.split(".")[-1]: off // 4 for name, (off, _) in field_layout(MSR_DATA_DTYPE).items()}
+    zero, one = MSR_DATA_FLOATS, MSR_DATA_FLOATS + 1
+    n = NUM_JOINTS
+    rows = [0, 1, 2, 5, 4, 3]  # hlrobot [v; wx wy wz] <- wire X Y Z RZ RY RX (the same list maps FT)
+    src = {
+        "q_rad": [wire["msrJntPos"] + i for i in range(n)],
+        "q_cmd_rad": [wire["cmdJntPos"] + i for i in range(n)],
+        "tau_msr_nm": [wire["msrJntTrq"] + i for i in range(n)],
+        "tau_ext_nm": [wire["estExtJntTrq"] + i for i in range(n)],
+        "ft_ext_base": [wire["estExtTcpFT"] + r for r in rows],
+        "T_base_flange": [wire["msrCartPos"] + i for i in range(12)] + [zero, zero, zero, one],
+        "jacobian_base": [wire["jacobian"] + r * n + j for r in rows for j in range(n)],
+        "mass_matrix": [wire["massMatrix"] + i for i in range(n * n)],
+        "gravity_nm": [wire["gravity"] + i for i in range(n)],
+    }
+    layout = state_block_layout(n)
+    index: list[int] = []
+    for name, _ in STATE_ARRAYS:
+        if name in src:
+            off, shape = layout[name]
+            assert off == len(index) and len(src[name]) == int(np.prod(shape)), name
+            index += src[name]
+    q_cmd_off = layout["q_cmd_rad"][0]
+    return np.array(index, dtype=np.intp), slice(q_cmd_off, q_cmd_off + n), slice(wire["cmdJntPosFriOffset"], wire["cmdJntPosFriOffset"] + n)
+
+
+_WIRE_INDEX, _Q_CMD_IN_BLOCK, _Q_OFFSET_IN_WIRE = _wire_index()
+#: the measured part of RobotState.block (everything before qd_rad_s)
+MEASURED_FLOATS = len(_WIRE_INDEX)
+
+
+class MeasurementDecoder:
+    """Fills a RobotState from a validated measurement: one float32 -> float64 conversion of the
+    data section, one gather (with the axis reorderings) into ``state.block``, one add for
+    ``q_cmd_rad = cmdJntPos + cmdJntPosFriOffset`` (summed in float64)."""
+
+    def __init__(self) -> None:
+        self._src = np.zeros(MSR_DATA_FLOATS + 2)
+        self._src[MSR_DATA_FLOATS + 1] = 1.0
+        self._wire64 = self._src[:MSR_DATA_FLOATS]
+        self._offset64 = self._src[_Q_OFFSET_IN_WIRE]
+
+    def decode(self, view: MeasurementView, scalars: tuple, state: RobotState) -> None:
+        """Fill ``state`` (not ``qd_rad_s`` and ``t_recv_ns``: the driver's)."""
+        state.seq = _U16.unpack_from(view.buffer, 0)[0]
+        state.t_s = scalars[0]
+        state.mode = _MODES[scalars[1]]
+        state.quality = _QUALITIES[scalars[2]]
+        state.cycle_s = scalars[3]
+        state.power_on = scalars[11] != 0
+        state.strategy = scalars[12]
+        state.error_bits = scalars[13]
+        state.warning_bits = scalars[14]
+        np.copyto(self._wire64, view.data_floats)
+        measured = state.block[:MEASURED_FLOATS]
+        self._src.take(_WIRE_INDEX, out=measured, mode="clip")
+        q_cmd = measured[_Q_CMD_IN_BLOCK]
+        np.add(q_cmd, self._offset64, out=q_cmd)
+
+
+_DECODER = MeasurementDecoder()
+
+
 def measurement_to_state(view: MeasurementView, scalars: tuple, state: RobotState) -> None:
-    """Fill ``state`` from a validated measurement (not ``qd_rad_s`` and ``t_recv_ns``: the driver's)."""
-    state.seq = view.send_seq_count
-    state.t_s = scalars[0]
-    state.mode = _MODES[scalars[1]]
-    state.quality = _QUALITIES[scalars[2]]
-    state.cycle_s = scalars[3]
-    state.power_on = scalars[11] != 0
-    state.strategy = scalars[12]
-    state.error_bits = scalars[13]
-    state.warning_bits = scalars[14]
-    state.q_rad[:] = view.msr_jnt_pos
-    q_cmd = state.q_cmd_rad
-    q_cmd[:] = view.cmd_jnt_pos
-    q_cmd += view.cmd_jnt_pos_fri_offset  # summed in float64
-    state.tau_msr_nm[:] = view.msr_jnt_trq
-    state.tau_ext_nm[:] = view.est_ext_jnt_trq
-    ft = view.est_ext_tcp_ft
-    state.ft_ext_base[:3] = ft[:3]
-    state.ft_ext_base[3:] = ft[_REV]
-    state.T_base_flange[:3] = view.msr_cart_pos
-    state.T_base_flange[3] = _LAST_ROW
-    jac = view.jacobian
-    state.jacobian_base[:3] = jac[:3]
-    state.jacobian_base[3:] = jac[_REV]
-    state.mass_matrix[:] = view.mass_matrix
-    state.gravity_nm[:] = view.gravity
+    """Fill ``state`` from a validated measurement (not ``qd_rad_s`` and ``t_recv_ns``: the
+    driver's). One shared :class:`MeasurementDecoder`: a driver keeps its own."""
+    _DECODER.decode(view, scalars, state)
 
 
 def clear_command(out: CommandView) -> None:

@@ -34,6 +34,17 @@ class WatchdogConfig:
 
 @dataclass(frozen=True, kw_only=True)
 class RuntimeConfig:
+    cpu_affinity: Literal["auto", "none"] | tuple[int, ...] = param(
+        "auto", lo=0, hi=4095,
+        doc="CPUs of the control loop: auto = when the runtime starts the emulator itself, both share the last CPU allowed "
+        "(they work in turn; a wake-up on one CPU is a context switch, across CPUs an interrupt that costs a hypervisor exit on a VM) "
+        "and heavy work (IK, planning) runs on the others; with a real robot no pinning. none = the OS decides. A list: these CPUs",
+    )
+    scheduler_slice_us: float | None = param(
+        100.0, lo=100.0, hi=100000.0, unit="us",
+        doc="Linux >= 6.12: ask the scheduler for this slice for the loop thread (no privileges needed): its wake-ups preempt "
+        "CPU-bound neighbours sooner; refused elsewhere (reported); null: the default slice",
+    )
     timing_ring_size: int = param(65536, lo=16, hi=10_000_000, doc="cycles of timing kept for benchmarks and telemetry")
     max_tracking_error_m: float = param(0.05, lo=0.001, hi=1.0, unit="m", doc="a motion whose EE is farther than this from its reference ...")
     tracking_error_cycles: int = param(100, lo=1, hi=100000, doc="... for this many cycles in a row is aborted (the robot holds): it cannot follow")

@@ -91,6 +91,13 @@ class SimulatorConfig:
     resync_lateness_cycles: float = param(
         0.5, lo=0.1, hi=100.0, unit="cycles", doc="realtime: a measurement this late moves the time base instead of being followed by a catch-up burst"
     )
+    cpu_affinity: tuple[int, ...] | None = param(
+        None, lo=0, hi=4095, doc="CPUs of the emulator process (null: the OS decides; a runtime that starts the emulator itself pins both to one CPU, "
+        "see runtime.cpu_affinity)",
+    )
+    scheduler_slice_us: float | None = param(
+        100.0, lo=100.0, hi=100000.0, unit="us", doc="Linux >= 6.12: the emulator thread's scheduler slice (see runtime.scheduler_slice_us); null: the default",
+    )
     wait_slice_s: float = param(
         0.00005, lo=0.0, hi=0.01, unit="s",
         doc="longest single blocking wait (the loop waits again until its deadline or the answer); on a VM short waits keep the idle "

@@ -29,9 +29,35 @@ def _z(*shape: int) -> np.ndarray:
     return np.zeros(shape)
 
 
+#: the array fields of a RobotState in the order of its backing block; shapes in terms of nq
+STATE_ARRAYS: tuple[tuple[str, str], ...] = (
+    ("q_rad", "n"), ("q_cmd_rad", "n"), ("tau_msr_nm", "n"), ("tau_ext_nm", "n"), ("ft_ext_base", "6"),
+    ("T_base_flange", "4x4"), ("jacobian_base", "6xn"), ("mass_matrix", "nxn"), ("gravity_nm", "n"), ("qd_rad_s", "n"),
+)
+
+
+def _shape(spec: str, n: int) -> tuple[int, ...]:
+    return tuple(n if d == "n" else int(d) for d in spec.split("x"))
+
+
+def state_block_layout(nq: int) -> dict[str, tuple[int, tuple[int, ...]]]:
+    """``{field: (offset, shape)}`` of the arrays in :attr:`RobotState.block` (float64, C order)."""
+    out, i = {}, 0
+    for name, spec in STATE_ARRAYS:
+        shape = _shape(spec, nq)
+        out[name] = (i, shape)
+        i += int(np.prod(shape))
+    return out
+
+
 @dataclass(eq=False)
 class RobotState:
     """One measurement. Arrays are allocated once; drivers overwrite them in place.
+
+    Every array field is a view into one contiguous float64 :attr:`block`, in the order of
+    :data:`STATE_ARRAYS` (:func:`state_block_layout` gives the offsets), so a driver can fill all
+    of them with one gather from its wire format and a copy is one block copy. The measured fields
+    come first and ``qd_rad_s`` (estimated by the driver) last.
 
     Frames: ``T_base_flange`` and ``jacobian_base`` are in the robot base frame as the robot
     controller reports them; ``jacobian_base`` rows are [vx vy vz wx wy wz] (drivers reorder
@@ -49,34 +75,31 @@ class RobotState:
     power_on: bool = False
     error_bits: int = 0
     warning_bits: int = 0
-    q_rad: np.ndarray = field(default=None)  # type: ignore[assignment]
-    qd_rad_s: np.ndarray = field(default=None)  # type: ignore[assignment]  # estimated by the driver
-    q_cmd_rad: np.ndarray = field(default=None)  # type: ignore[assignment]  # robot's own commanded position
-    tau_msr_nm: np.ndarray = field(default=None)  # type: ignore[assignment]
-    tau_ext_nm: np.ndarray = field(default=None)  # type: ignore[assignment]
-    ft_ext_base: np.ndarray = field(default=None)  # type: ignore[assignment]  # [Fx Fy Fz Tx Ty Tz] at the TCP, base frame
-    T_base_flange: np.ndarray = field(default=None)  # type: ignore[assignment]
-    jacobian_base: np.ndarray = field(default=None)  # type: ignore[assignment]
-    mass_matrix: np.ndarray = field(default=None)  # type: ignore[assignment]
-    gravity_nm: np.ndarray = field(default=None)  # type: ignore[assignment]
+    q_rad: np.ndarray = field(init=False)  # [rad]
+    qd_rad_s: np.ndarray = field(init=False)  # [rad/s], estimated by the driver
+    q_cmd_rad: np.ndarray = field(init=False)  # [rad], robot's own commanded position
+    tau_msr_nm: np.ndarray = field(init=False)  # [Nm]
+    tau_ext_nm: np.ndarray = field(init=False)  # [Nm]
+    ft_ext_base: np.ndarray = field(init=False)  # [Fx Fy Fz Tx Ty Tz] at the TCP, base frame [N, Nm]
+    T_base_flange: np.ndarray = field(init=False)
+    jacobian_base: np.ndarray = field(init=False)
+    mass_matrix: np.ndarray = field(init=False)  # [kg m^2]
+    gravity_nm: np.ndarray = field(init=False)  # [Nm]
+    block: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
-        n = self.nq
-        for name, shape in (
-            ("q_rad", (n,)), ("qd_rad_s", (n,)), ("q_cmd_rad", (n,)), ("tau_msr_nm", (n,)), ("tau_ext_nm", (n,)),
-            ("ft_ext_base", (6,)), ("jacobian_base", (6, n)), ("mass_matrix", (n, n)), ("gravity_nm", (n,)),
-        ):
-            if getattr(self, name) is None:
-                setattr(self, name, _z(*shape))
-        if self.T_base_flange is None:
-            self.T_base_flange = np.eye(4)
+        layout = state_block_layout(self.nq)
+        size = sum(int(np.prod(shape)) for _, shape in layout.values())
+        self.block = np.zeros(size)
+        for name, (offset, shape) in layout.items():
+            setattr(self, name, self.block[offset : offset + int(np.prod(shape))].reshape(shape))
+        self.T_base_flange[:] = np.eye(4)
 
     def copy_from(self, other: "RobotState") -> None:
         """Overwrite this state with ``other`` without allocating."""
         for k in ("t_s", "t_recv_ns", "seq", "mode", "quality", "strategy", "cycle_s", "power_on", "error_bits", "warning_bits"):
             setattr(self, k, getattr(other, k))
-        for k in ("q_rad", "qd_rad_s", "q_cmd_rad", "tau_msr_nm", "tau_ext_nm", "ft_ext_base", "T_base_flange", "jacobian_base", "mass_matrix", "gravity_nm"):
-            getattr(self, k)[...] = getattr(other, k)
+        self.block[:] = other.block
 
     def is_finite(self) -> bool:
         """True when the fields a controller uses are all finite."""
