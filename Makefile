@@ -1,5 +1,5 @@
 # Two commands do everything on a fresh machine: `make demo` and `make test`.
-# Both create .venv when missing and (re)install the project when pyproject.toml or the C kernel changed.
+# Both create .venv when missing and (re)install the project when pyproject.toml or a C kernel changed.
 PYTHON ?= $(shell command -v python3.11 || command -v python3)
 VENV   ?= .venv
 BIN    := $(VENV)/bin
@@ -9,7 +9,7 @@ STAMP  := $(VENV)/.hlrobot-installed
 
 venv: $(STAMP)
 
-$(STAMP): pyproject.toml sim_server/_cycle_kernel.c
+$(STAMP): pyproject.toml $(wildcard sim_server/*.c hlrobot/*/*.c hlrobot/native/*.h)
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e '.[test]'

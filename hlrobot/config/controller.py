@@ -27,6 +27,9 @@ class CartesianElbowConfig:
     damping: Literal["fixed", "ratio"] = param("fixed", doc="fixed: ee_damping as given; ratio: from the operational-space inertia")
     damping_ratio: float = param(1.0, lo=0.0, hi=5.0)
     feedforward: bool = param(True, doc="include M(q) qdd_ref + Coriolis of the reference motion (Eq. 7)")
+    kernel: Literal["compiled", "python"] = param(
+        "compiled", doc="compiled: the law's algebra in C after one Pinocchio pass (~20 us a cycle); python: its numpy definition (~60 us)"
+    )
 
 
 @dataclass(frozen=True, kw_only=True)

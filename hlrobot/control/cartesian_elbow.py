@@ -16,6 +16,10 @@ the self-motion that the elbow spring alone would leave undamped (the paper's D2
 
 Damping: ``fixed`` uses D1 as given; ``ratio`` designs D1 from the operational-space inertia
 Lambda1 and K1 for a damping ratio each cycle (:mod:`hlrobot.control.damping_design`).
+
+``kernel``: after one Pinocchio pass for the model terms, ``compiled`` (the default) computes
+the law in C (``_eq9_kernel.c``: ~2 us instead of ~50 us of numpy calls per cycle); ``python``
+runs the numpy form below, which is the definition the tests hold the kernel to.
 """
 
 from __future__ import annotations
@@ -33,6 +37,17 @@ from hlrobot.control.task_error import pose_error
 from hlrobot.driver.command import Command
 from hlrobot.driver.state import RobotState
 from hlrobot.model.arm_model import ArmModel
+
+try:
+    from hlrobot.control import _eq9_kernel
+except ImportError as exc:  # pragma: no cover - a broken install
+    _eq9_kernel = None
+    _EQ9_IMPORT_ERROR = str(exc)
+    _FLAG_RATIO = _FLAG_FEEDFORWARD = _FLAG_ELBOW = _FLAG_HAS_ELBOW_REF = _FLAG_STATIC = 0
+else:
+    _EQ9_IMPORT_ERROR = ""
+    _FLAG_RATIO, _FLAG_FEEDFORWARD, _FLAG_ELBOW = _eq9_kernel.RATIO, _eq9_kernel.FEEDFORWARD, _eq9_kernel.ELBOW
+    _FLAG_HAS_ELBOW_REF, _FLAG_STATIC = _eq9_kernel.HAS_ELBOW_REF, _eq9_kernel.STATIC_PROJECTOR
 
 
 @dataclass(frozen=True)
@@ -60,6 +75,7 @@ class CartesianElbow(TorqueController):
         feedforward: bool = True,
         elbow_enabled: bool = True,
         singular_damping: float = 1e-3,
+        kernel: Literal["compiled", "python"] = "compiled",
     ) -> None:
         n = self.name
         self.model = model
@@ -77,6 +93,12 @@ class CartesianElbow(TorqueController):
             raise ControllerParameterError(n, "damping", damping, "'fixed' or 'ratio'")
         if not (0.0 <= damping_ratio <= 5.0):
             raise ControllerParameterError(n, "damping_ratio", damping_ratio, "0 <= ratio <= 5")
+        if kernel not in ("compiled", "python"):
+            raise ControllerParameterError(n, "kernel", kernel, "'compiled' (the law in C, the default) or 'python' (its numpy definition)")
+        if kernel == "compiled" and _eq9_kernel is None:
+            raise ControllerParameterError(n, "kernel", kernel, f"'python': the compiled kernel is not built ({_EQ9_IMPORT_ERROR}; reinstall with pip install -e .)")
+        if kernel == "compiled" and model.nq != 7:
+            raise ControllerParameterError(n, "kernel", kernel, f"'python' for an arm with {model.nq} joints (the compiled kernel is built for 7)")
         self.ee_fid = model.frame_id(ee_frame)  # raises with the list of valid frames
         self.elbow_fid = model.frame_id(elbow_frame)
         self.projector = projector
@@ -86,67 +108,119 @@ class CartesianElbow(TorqueController):
         self.feedforward = bool(feedforward)
         self.elbow_enabled = bool(elbow_enabled)
         self.singular_damping = float(singular_damping)
+        self.kernel = kernel
+        self._flags = (
+            (_FLAG_RATIO if damping == "ratio" else 0) | (_FLAG_FEEDFORWARD if self.feedforward else 0)
+            | (_FLAG_ELBOW if self.elbow_enabled else 0) | (_FLAG_STATIC if projector == "static" else 0)
+        )
+        self._D1_diag = np.ascontiguousarray(np.diag(self.D1_fixed))
+        self._W = np.ascontiguousarray(self._D1_weights)
         nq = model.nq
-        self._e1 = np.zeros(6)
+        self._zeros_6xn = np.zeros((6, nq))
+        self._zero3 = np.zeros(3)
+        self._p_hold = np.zeros(3)
+        self._R_hold = np.eye(3)
         self._zero6 = np.zeros(6)
         self._tau = np.zeros(nq)
         self._q_hold = np.zeros(nq)
         self._T_hold = np.eye(4)
         # last-cycle diagnostics (read by telemetry, not by the loop)
-        self.last_ee_error = np.zeros(6)
+        self.last_ee_error = np.zeros(6)  # e1 [m; rad] (the update computes it in place here)
         self.last_elbow_error = np.zeros(3)
 
     def reset(self, state: RobotState) -> None:
         self._q_hold[:] = state.q_rad
         self._T_hold[:] = self.model.fk(state.q_rad, self.model.pin_model.frames[self.ee_fid].name)
+        self._p_hold[:] = self._T_hold[:3, 3]
+        self._R_hold[:] = self._T_hold[:3, :3]
 
     def update(self, state: RobotState, reference: Reference, dt_s: float, command: Command) -> Command:
+        if self.kernel == "compiled":
+            return self._update_compiled(state, reference, command)
         m = self.model
         q, qd = state.q_rad, state.qd_rad_s
-        m.compute(q, qd)
+        m.compute(q, qd)  # one Pinocchio pass for every term below
         T = m.pose(self.ee_fid)
         J1 = m.jacobian(self.ee_fid)
-        J1T = J1.T
-        # M^-1 J1^T serves both Lambda1 = (J1 M^-1 J1^T)^-1 and J1# = M^-1 J1^T Lambda1
-        MinvJ1T = m.mass_matrix_inverse() @ J1T
+        # M^-1 J1^T serves Lambda1 = (J1 M^-1 J1^T)^-1 and the projector (J1# = M^-1 J1^T Lambda1)
+        MinvJ1T = m.mass_matrix_inverse() @ J1.T
         # Lambda1's square root comes from the same eigendecomposition
-        Lambda1, Lambda1_sqrt = inverse_and_inverse_sqrt_spd(J1 @ MinvJ1T, self.singular_damping)
+        Lambda1, Lambda1_sqrt = inverse_and_inverse_sqrt_spd(J1 @ MinvJ1T, self.singular_damping, self.damping == "ratio")
 
         has_cart = reference.has_cartesian
         if has_cart:
             p_ref, R_ref, v_ref = reference.p_ee_m, reference.R_ee, reference.v_ee
         else:  # no Cartesian reference: hold the pose we had at activation
             p_ref, R_ref, v_ref = self._T_hold[:3, 3], self._T_hold[:3, :3], self._zero6
-        e1 = pose_error(p_ref, R_ref, T[:3, 3], T[:3, :3], self._e1)
-        self.last_ee_error[:] = e1
+        e1 = pose_error(p_ref, R_ref, T[:3, 3], T[:3, :3], self.last_ee_error)
         de1 = v_ref - J1 @ qd
         D1 = Lambda1_sqrt * self._D1_weights if self.damping == "ratio" else self.D1_fixed
-        F1 = self.K1 * e1 + D1 @ de1  # EE wrench of the impedance (Eq. 7)
-        if self.feedforward:
-            a_ref = reference.a_ee if has_cart else self._zero6
-            F1 += Lambda1 @ (a_ref - m.jacobian_dot(self.ee_fid) @ qd)
-        tau = self._tau
-        np.matmul(J1T, F1, out=tau)  # both EE terms through one J1^T
-        if self.feedforward:
-            tau += m.bias() - m.gravity_torque()  # C(q, qd) qd: the robot compensates g
 
+        # The elbow torque x = J2^T (K2 e2 + D2 de2) - D_null qd enters projected: N1 x = x - J1^T
+        # Lambda1 (M^-1 J1^T)^T x, so its task-space part joins the feed-forward acceleration and
+        # both go through one Lambda1 product: F1 = K1 e1 + D1 de1 + Lambda1 (a_ref - dJ1 qd - (M^-1 J1^T)^T x)
         if self.elbow_enabled:
-            tau += self._elbow_torque(m, J1, MinvJ1T, Lambda1, qd, reference)
+            x = self._elbow_torque(m, qd, reference)
+            if self.projector == "dynamic":
+                u = MinvJ1T.T @ x
+                np.negative(u, out=u)
+            else:  # static: N1 x with the damped Moore-Penrose projector (not folded into Lambda1)
+                x = static_nullspace_projector(J1, self.singular_damping) @ x
+                u = None
+        else:
+            x, u = None, None
+        if self.feedforward:
+            a = (reference.a_ee if has_cart else self._zero6) - m.jacobian_dot(self.ee_fid) @ qd
+            u = a if u is None else a + u
+        F1 = self.K1 * e1
+        F1 += D1 @ de1
+        if u is not None:
+            F1 += Lambda1 @ u
+        tau = self._tau
+        np.matmul(J1.T, F1, out=tau)  # every EE term through one J1^T
+        if x is not None:
+            tau += x
+        if self.feedforward:
+            tau += m.bias()
+            tau -= m.gravity_torque()  # C(q, qd) qd: the robot compensates g
         return self._emit(state, tau, command)
 
-    def _elbow_torque(self, m: ArmModel, J1: np.ndarray, MinvJ1T: np.ndarray, Lambda1: np.ndarray, qd: np.ndarray, reference: Reference) -> np.ndarray:
-        """N1 (J2^T (K2 e2 + D2 de2) - D_null qd): the elbow task in the EE null space (Eq. 8-9)."""
+    def _update_compiled(self, state: RobotState, reference: Reference, command: Command) -> Command:
+        """The same law, its algebra in one call of the compiled kernel (``_eq9_kernel.c``)."""
+        m = self.model
+        qd = state.qd_rad_s
+        m.compute(state.q_rad, qd)
+        fee = self.ee_fid
+        flags = self._flags
+        if reference.has_cartesian:
+            p_ref, R_ref, v_ref, a_ref = reference.p_ee_m, reference.R_ee, reference.v_ee, reference.a_ee
+        else:
+            p_ref, R_ref, v_ref, a_ref = self._p_hold, self._R_hold, self._zero6, self._zero6
+        if self.elbow_enabled and reference.has_elbow:
+            flags |= _FLAG_HAS_ELBOW_REF
+            J2, p_el, p_el_ref, v_el_ref = m.jacobian(self.elbow_fid), m.position(self.elbow_fid), reference.p_elbow_m, reference.v_elbow
+        else:
+            J2, p_el, p_el_ref, v_el_ref = self._zeros_6xn, self._zero3, self._zero3, self._zero3
+        dJ1 = m.jacobian_dot(fee) if self.feedforward else self._zeros_6xn
+        _eq9_kernel.update(
+            self._tau, self.last_ee_error, self.last_elbow_error,
+            m.jacobian(fee), dJ1, J2, m.mass_matrix_inverse(), m.bias(), m.gravity_torque(), qd, m.pose(fee), p_el,
+            p_ref, R_ref, v_ref, a_ref, p_el_ref, v_el_ref,
+            self.K1, self._D1_diag, self._W, self.K2, self.D2,
+            self.D_null, self.singular_damping, flags,
+        )
+        return self._emit(state, self._tau, command)
+
+    def _elbow_torque(self, m: ArmModel, qd: np.ndarray, reference: Reference) -> np.ndarray:
+        """x = J2^T (K2 e2 + D2 de2) - D_null qd: the elbow task's torque before the projection (Eq. 8)."""
         if reference.has_elbow:
             J2 = m.jacobian(self.elbow_fid)[:3]
-            e2 = reference.p_elbow_m - m.pose(self.elbow_fid)[:3, 3]
-            de2 = reference.v_elbow - J2 @ qd
-            tau2 = J2.T @ (self.K2 * e2 + self.D2 * de2)
-            self.last_elbow_error[:] = e2
+            e2 = np.subtract(reference.p_elbow_m, m.pose(self.elbow_fid)[:3, 3], out=self.last_elbow_error)
+            f2 = self.K2 * e2
+            f2 += self.D2 * (reference.v_elbow - J2 @ qd)
+            x = J2.T @ f2
         else:
-            tau2 = np.zeros(m.nq)
+            x = np.zeros(m.nq)
             self.last_elbow_error[:] = 0.0
-        tau2 -= self.D_null * qd
-        if self.projector == "dynamic":
-            # N1 tau2 = tau2 - J1^T (J1#^T tau2) with J1# = M^-1 J1^T Lambda1 (no 7x7 N1 formed)
-            return tau2 - J1.T @ ((MinvJ1T @ Lambda1).T @ tau2)
-        return static_nullspace_projector(J1, self.singular_damping) @ tau2
+        x -= self.D_null * qd
+        return x

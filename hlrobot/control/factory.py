@@ -28,7 +28,7 @@ def build_controller(cfg: ControllerConfig, model: ArmModel, ee_frame: str = "fl
         )
         return CartesianElbow(
             model, gains, ee_frame=ee_frame, projector=ce.projector, damping=ce.damping, damping_ratio=ce.damping_ratio,
-            feedforward=ce.feedforward, elbow_enabled=ce.elbow_enabled,
+            feedforward=ce.feedforward, elbow_enabled=ce.elbow_enabled, kernel=ce.kernel,
         )
     if cfg.kind == "joint_impedance":
         ji = cfg.joint_impedance

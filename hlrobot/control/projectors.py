@@ -23,6 +23,8 @@ import math
 import numpy as np
 from scipy.linalg import lapack
 
+_dsyevd = lapack.dsyevd
+
 
 def damped_inverse_spd(A: np.ndarray, damping: float = 1e-6) -> np.ndarray:
     """Inverse of a symmetric positive semi-definite matrix with eigenvalues floored at damping^2.
@@ -33,19 +35,20 @@ def damped_inverse_spd(A: np.ndarray, damping: float = 1e-6) -> np.ndarray:
     return inverse_and_inverse_sqrt_spd(A, damping)[0]
 
 
-def inverse_and_inverse_sqrt_spd(A: np.ndarray, damping: float = 1e-6) -> tuple[np.ndarray, np.ndarray]:
-    """(A^-1, A^-1/2) from one eigendecomposition, eigenvalues floored at damping^2.
+def inverse_and_inverse_sqrt_spd(A: np.ndarray, damping: float = 1e-6, with_sqrt: bool = True) -> tuple[np.ndarray, np.ndarray | None]:
+    """(A^-1, A^-1/2) from one eigendecomposition, eigenvalues floored at damping^2
+    (``with_sqrt`` False: ``(A^-1, None)``).
 
     For A = J M^-1 J^T this is the operational-space inertia Lambda and its square root, which
     the damping design needs: one eigh per cycle serves both.
     """
-    w, V, info = lapack.dsyevd(A)  # LAPACK directly: a third of numpy.linalg.eigh's overhead at 6x6
+    w, V, info = _dsyevd(A)  # LAPACK directly: a third of numpy.linalg.eigh's overhead at 6x6
     if info != 0:
         raise np.linalg.LinAlgError(f"symmetric eigendecomposition failed (LAPACK dsyevd info={info})")
     floor = damping * damping
     inv_sqrt = [1.0 / math.sqrt(x if x > floor else floor) for x in w.tolist()]  # six floats: cheaper than 3 ufuncs
     V_scaled = V * inv_sqrt  # V W^-1/2
-    return V_scaled @ V_scaled.T, V_scaled @ V.T
+    return V_scaled @ V_scaled.T, (V_scaled @ V.T if with_sqrt else None)
 
 
 def operational_space_inertia(J: np.ndarray, M_inv: np.ndarray, damping: float = 1e-6) -> np.ndarray:

@@ -5,9 +5,9 @@ Two ways to call it:
 - per control cycle: ``model.compute(q, qd)`` once (forward kinematics, joint Jacobians and
   their time variation, M(q), c(q, qd), g(q)), then read what you need with the accessors
   (``pose``, ``position``, ``jacobian``, ``jacobian_dot``, ``mass_matrix``, ``bias``,
-  ``gravity_torque``). The accessors write into buffers preallocated per frame and return them
-  (valid until the next ``compute``) — no per-cycle allocation beyond what the Pinocchio
-  bindings do; ``compute_frames(q)`` is the cheap form for frame poses alone;
+  ``gravity_torque``). What they return is valid until the next ``compute`` (buffers kept per
+  frame, or the arrays Pinocchio returns or owns) — no per-cycle allocation beyond what the
+  Pinocchio bindings do; ``compute_frames(q)`` is the cheap form for frame poses alone;
 - one-off: ``fk(q, frame)``, ``frame_jacobian(q, frame)``, ``M(q)``, ``gravity(q)``,
   ``c(q, qd)`` return fresh arrays.
 
@@ -74,17 +74,14 @@ class ArmModel:
             qd_max_rad_s=np.radians([j.velocity_limit_deg_s for j in desc.joints]),
             tau_max_nm=np.array([j.torque_limit_nm for j in desc.joints]),
         )
-        self._J = {}
-        self._dJ = {}
         self._T = {}
         self._M = np.zeros((self.nq, self.nq))
         self._Minv = np.zeros((self.nq, self.nq))
         self._q_last = np.zeros(self.nq)
-        self._c = np.zeros(self.nq)
-        self._g = np.zeros(self.nq)
         self._zeros = np.zeros(self.nq)
         self._lower = np.tril(np.ones((self.nq, self.nq), dtype=bool), -1)
         self._computed_dynamics = False
+        self._m_copied = False
         # Pinocchio versions differ in whether M and M^-1 come with the lower triangle filled;
         # where they do, mirroring it each cycle (~3.5 us per matrix) is skipped
         self._mirror_lower = not self._fills_both_triangles()
@@ -110,17 +107,16 @@ class ArmModel:
 
     # ---- per-cycle API ---------------------------------------------------------------
     def compute(self, q: np.ndarray, qd: np.ndarray | None = None, dynamics: bool = True) -> None:
-        """Update kinematics (and M, c when ``dynamics``) at (q, qd) for the accessors."""
+        """Update kinematics (and M, c, g when ``dynamics``) at (q, qd) for the accessors: one
+        Pinocchio pass (``computeAllTerms``) and the frame placements; nothing is copied until an
+        accessor asks for it."""
         m, d = self.pin_model, self.pin_data
         v = self._zeros if qd is None else qd
         self._q_last[:] = q
         if dynamics:
             pin.computeAllTerms(m, d, q, v)  # FK, joint J, dJ, M, nle, g
-            np.copyto(self._M, d.M)
-            if self._mirror_lower:  # this Pinocchio fills the upper triangle only
-                np.copyto(self._M, self._M.T, where=self._lower)
-            self._c[:] = d.nle
             self._computed_dynamics = True
+            self._m_copied = False
         else:
             pin.forwardKinematics(m, d, q, v)
             pin.computeJointJacobians(m, d, q)
@@ -151,26 +147,24 @@ class ArmModel:
         return self.pin_data.oMf[fid].translation.copy()
 
     def jacobian(self, frame: str | int) -> np.ndarray:
-        """World-aligned 6 x nq Jacobian [v; w] of the frame origin (last :meth:`compute`)."""
+        """World-aligned 6 x nq Jacobian [v; w] of the frame origin (last :meth:`compute`; a fresh
+        array from Pinocchio, which allocates it anyway)."""
         fid = frame if isinstance(frame, int) else self.frame_id(frame)
-        J = self._J.get(fid)
-        if J is None:
-            J = self._J[fid] = np.zeros((6, self.nq))
-        J[:] = pin.getFrameJacobian(self.pin_model, self.pin_data, fid, _LWA)
-        return J
+        return pin.getFrameJacobian(self.pin_model, self.pin_data, fid, _LWA)
 
     def jacobian_dot(self, frame: str | int) -> np.ndarray:
-        """Time derivative of :meth:`jacobian` at (q, qd) of the last :meth:`compute`."""
+        """Time derivative of :meth:`jacobian` at (q, qd) of the last :meth:`compute` (a fresh array)."""
         fid = frame if isinstance(frame, int) else self.frame_id(frame)
-        dJ = self._dJ.get(fid)
-        if dJ is None:
-            dJ = self._dJ[fid] = np.zeros((6, self.nq))
-        dJ[:] = pin.getFrameJacobianTimeVariation(self.pin_model, self.pin_data, fid, _LWA)
-        return dJ
+        return pin.getFrameJacobianTimeVariation(self.pin_model, self.pin_data, fid, _LWA)
 
     def mass_matrix(self) -> np.ndarray:
         """Symmetric M(q) [kg m^2] (armature included) from the last ``compute(dynamics=True)``."""
         self._require_dynamics()
+        if not self._m_copied:
+            np.copyto(self._M, self.pin_data.M)
+            if self._mirror_lower:  # this Pinocchio fills the upper triangle only
+                np.copyto(self._M, self._M.T, where=self._lower)
+            self._m_copied = True
         return self._M
 
     def mass_matrix_inverse(self) -> np.ndarray:
@@ -178,22 +172,23 @@ class ArmModel:
         computeMinverse: cheaper and better conditioned than inverting M)."""
         self._require_dynamics()
         Minv = pin.computeMinverse(self.pin_model, self.pin_data, self._q_last)
-        np.copyto(self._Minv, Minv)
         if self._mirror_lower:
+            np.copyto(self._Minv, Minv)
             np.copyto(self._Minv, self._Minv.T, where=self._lower)
-        return self._Minv
+            return self._Minv
+        return Minv
 
     def bias(self) -> np.ndarray:
-        """c(q, qd) = C(q, qd) qd + g(q) [Nm] from the last ``compute(dynamics=True)``."""
+        """c(q, qd) = C(q, qd) qd + g(q) [Nm] from the last ``compute(dynamics=True)`` (Pinocchio's
+        own array: valid until the next compute)."""
         self._require_dynamics()
-        return self._c
+        return self.pin_data.nle
 
     def gravity_torque(self) -> np.ndarray:
         """g(q) [Nm] from the last ``compute(dynamics=True)`` (computeAllTerms fills it: no second
-        RNEA pass as the one-off :meth:`gravity` makes)."""
+        RNEA pass as the one-off :meth:`gravity` makes; Pinocchio's own array)."""
         self._require_dynamics()
-        self._g[:] = self.pin_data.g
-        return self._g
+        return self.pin_data.g
 
     def _require_dynamics(self) -> None:
         if not self._computed_dynamics:

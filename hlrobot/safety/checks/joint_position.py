@@ -52,7 +52,10 @@ class JointPositionCheck(Check):
 
     def _clamp_stiff_setpoints(self, ctx: CycleContext, command: Command) -> SafetyAction:
         action, lo, hi, q = SafetyAction.PASS, self._lo, self._hi, command.q_rad
-        for j, (qj, kj) in enumerate(zip(q.tolist(), command.joint_stiffness.tolist())):
+        stiffness = command.joint_stiffness.tolist()
+        if max(stiffness) <= 0.0:  # a pure torque command (Eq. 9 on FRI): no spring to clamp
+            return action
+        for j, (qj, kj) in enumerate(zip(q.tolist(), stiffness)):
             if kj > 0.0 and not lo[j] <= qj <= hi[j]:
                 lim = hi[j] if qj > hi[j] else lo[j]
                 self.violation(ctx, SafetyAction.CLAMPED, j, qj, lim)

@@ -2,22 +2,14 @@
 
 from __future__ import annotations
 
-import math
-
 from hlrobot.driver.command import Command
 from hlrobot.safety.checks.base import Check, CycleContext
 from hlrobot.safety.events import SafetyAction, SafetyCheck
 
 
 def command_is_finite(c: Command) -> bool:
-    """Every field finite. A sum is NaN/inf iff an entry is (or the sum overflows, past 1e308:
-    rejecting that is right too); summing Python floats beats eight ``isfinite().all()`` calls."""
-    total = (
-        sum(c.q_rad.tolist()) + sum(c.tau_nm.tolist()) + sum(c.joint_stiffness.tolist()) + sum(c.joint_damping.tolist())
-        + sum(c.T_base_ee.ravel().tolist()) + sum(c.cart_stiffness.tolist()) + sum(c.cart_damping.tolist())
-        + sum(c.ft_base.tolist())
-    )
-    return math.isfinite(total)
+    """Every field finite (:meth:`Command.is_finite`: one sum over the command's block)."""
+    return c.is_finite()
 
 
 class NonFiniteCheck(Check):

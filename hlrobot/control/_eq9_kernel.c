@@ -1,0 +1,219 @@
+/* The algebra of the Eq. 9 controller (CartesianElbow) in C.
+ *
+ * Why C: after one Pinocchio pass (~6 us for every model term) the law is ~40 products and
+ * sums of 6- and 7-vectors and 6 x 7 matrices; in numpy each costs ~1 us of call overhead, so
+ * the law took ~50 us of a 1 ms cycle for ~2 us of arithmetic. The Python form in
+ * cartesian_elbow.py stays the definition (``kernel: python``); tests hold both to it and to a
+ * literal transcription of Eq. 7-9.
+ *
+ *   tau = J1^T F1 + x + (c - g)                         x = J2^T (K2 e2 + D2 de2) - D_null qd
+ *   F1  = K1 e1 + D1 de1 + Lambda1 (a_ref - dJ1 qd - (M^-1 J1^T)^T x)         (dynamic projector)
+ *
+ * which is the EE impedance and feed-forward (Eq. 7) plus N1 x with N1 = I - J1^T J1#^T,
+ * J1# = M^-1 J1^T Lambda1 (Eq. 8-9), the projection folded into the one Lambda1 product. With
+ * the static projector x is replaced by (I - J1^T (J1 J1^T + d^2 I)^-1 J1) x and does not enter
+ * F1. Lambda1 = (J1 M^-1 J1^T)^-1 with eigenvalues floored at d^2, and with ``ratio`` damping
+ * D1 = Lambda1^1/2 .* W from the same eigendecomposition.
+ */
+#define PY_SSIZE_T_CLEAN
+#include <Python.h>
+#include <math.h>
+#include <string.h>
+
+#include "small_linalg.h"
+
+#define N 7
+
+enum { F_RATIO = 1, F_FEEDFORWARD = 2, F_ELBOW = 4, F_HAS_ELBOW_REF = 8, F_STATIC_PROJECTOR = 16 };
+
+/* argument order of update(); each a float64 array of the given length */
+enum {
+    I_TAU, I_E1, I_E2,                                      /* outputs */
+    I_J1, I_DJ1, I_J2, I_MINV, I_NLE, I_G, I_QD, I_T, I_P_EL, /* model terms at (q, qd) */
+    I_P_REF, I_R_REF, I_V_REF, I_A_REF, I_P_EL_REF, I_V_EL_REF,
+    I_K1, I_D1, I_W, I_K2, I_D2,
+    I_COUNT
+};
+static const Py_ssize_t LEN[I_COUNT] = {
+    N, 6, 3,
+    6 * N, 6 * N, 6 * N, N * N, N, N, N, 16, 3,
+    3, 9, 6, 6, 3, 3,
+    6, 6, 36, 3, 3,
+};
+static const char *NAME[I_COUNT] = {
+    "tau", "e1", "e2", "J1", "dJ1", "J2", "Minv", "nle", "g", "qd", "T", "p_elbow",
+    "p_ref", "R_ref", "v_ref", "a_ref", "p_elbow_ref", "v_elbow_ref", "K1", "D1", "W", "K2", "D2",
+};
+
+static void law(double **a, double d_null, double damping, long flags) {
+    const double *J1 = a[I_J1], *dJ1 = a[I_DJ1], *J2 = a[I_J2], *Minv = a[I_MINV], *qd = a[I_QD], *T = a[I_T];
+    double *tau = a[I_TAU], *e1 = a[I_E1], *e2 = a[I_E2];
+    double MinvJ1T[N * 6], A[36], w[6], V[36], Vs[36], Lam[36], D1[36];
+    for (int i = 0; i < N; i++)
+        for (int r = 0; r < 6; r++) {
+            double s = 0.0;
+            for (int k = 0; k < N; k++) s += Minv[i * N + k] * J1[r * N + k];
+            MinvJ1T[i * 6 + r] = s;
+        }
+    for (int i = 0; i < 6; i++)
+        for (int j = 0; j < 6; j++) {
+            double s = 0.0;
+            for (int k = 0; k < N; k++) s += J1[i * N + k] * MinvJ1T[k * 6 + j];
+            A[i * 6 + j] = s;
+        }
+    for (int i = 0; i < 6; i++)
+        for (int j = i + 1; j < 6; j++) A[i * 6 + j] = A[j * 6 + i] = 0.5 * (A[i * 6 + j] + A[j * 6 + i]);
+    jacobi6(A, w, V);
+    double floor = damping * damping;
+    for (int k = 0; k < 6; k++) {
+        double s = 1.0 / sqrt(w[k] > floor ? w[k] : floor);
+        for (int i = 0; i < 6; i++) Vs[i * 6 + k] = V[i * 6 + k] * s;
+    }
+    for (int i = 0; i < 6; i++)
+        for (int j = 0; j < 6; j++) {
+            double s = 0.0, r = 0.0;
+            for (int k = 0; k < 6; k++) {
+                s += Vs[i * 6 + k] * Vs[j * 6 + k];
+                r += Vs[i * 6 + k] * V[j * 6 + k];
+            }
+            Lam[i * 6 + j] = s;
+            D1[i * 6 + j] = (flags & F_RATIO) ? r * a[I_W][i * 6 + j] : (i == j ? a[I_D1][i] : 0.0);
+        }
+    /* EE pose error and its rate */
+    const double *pr = a[I_P_REF], *Rr = a[I_R_REF], *vr = a[I_V_REF];
+    double Rerr[9], de1[6], F1[6], u[6] = {0}, x[N] = {0};
+    for (int i = 0; i < 3; i++) e1[i] = pr[i] - T[i * 4 + 3];
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) Rerr[i * 3 + j] = Rr[i * 3] * T[j * 4] + Rr[i * 3 + 1] * T[j * 4 + 1] + Rr[i * 3 + 2] * T[j * 4 + 2];
+    log_so3(Rerr, e1 + 3);
+    for (int i = 0; i < 6; i++) {
+        double s = 0.0;
+        for (int k = 0; k < N; k++) s += J1[i * N + k] * qd[k];
+        de1[i] = vr[i] - s;
+    }
+    /* the elbow task's torque x, and how it enters (projection) */
+    int use_u = 0;
+    if (flags & F_ELBOW) {
+        if (flags & F_HAS_ELBOW_REF) {
+            const double *pe = a[I_P_EL], *per = a[I_P_EL_REF], *ver = a[I_V_EL_REF], *K2 = a[I_K2], *D2 = a[I_D2];
+            double f2[3];
+            for (int i = 0; i < 3; i++) {
+                double s = 0.0;
+                for (int k = 0; k < N; k++) s += J2[i * N + k] * qd[k];
+                e2[i] = per[i] - pe[i];
+                f2[i] = K2[i] * e2[i] + D2[i] * (ver[i] - s);
+            }
+            for (int k = 0; k < N; k++) x[k] = J2[k] * f2[0] + J2[N + k] * f2[1] + J2[2 * N + k] * f2[2];
+        } else {
+            e2[0] = e2[1] = e2[2] = 0.0;
+        }
+        for (int k = 0; k < N; k++) x[k] -= d_null * qd[k];
+        if (flags & F_STATIC_PROJECTOR) {
+            /* x <- x - J1^T (J1 J1^T + d^2 I)^-1 J1 x */
+            double G[36], y[6];
+            for (int i = 0; i < 6; i++) {
+                for (int j = 0; j < 6; j++) {
+                    double s = 0.0;
+                    for (int k = 0; k < N; k++) s += J1[i * N + k] * J1[j * N + k];
+                    G[i * 6 + j] = s + (i == j ? floor : 0.0);
+                }
+                double s = 0.0;
+                for (int k = 0; k < N; k++) s += J1[i * N + k] * x[k];
+                y[i] = s;
+            }
+            if (cholesky(G, 6) == 0) {
+                chol_solve(G, 6, y);
+                for (int k = 0; k < N; k++) {
+                    double s = 0.0;
+                    for (int i = 0; i < 6; i++) s += J1[i * N + k] * y[i];
+                    x[k] -= s;
+                }
+            }
+        } else {
+            for (int r = 0; r < 6; r++) {
+                double s = 0.0;
+                for (int k = 0; k < N; k++) s += MinvJ1T[k * 6 + r] * x[k];
+                u[r] = -s;
+            }
+            use_u = 1;
+        }
+    }
+    if (flags & F_FEEDFORWARD) {
+        const double *ar = a[I_A_REF];
+        for (int i = 0; i < 6; i++) {
+            double s = 0.0;
+            for (int k = 0; k < N; k++) s += dJ1[i * N + k] * qd[k];
+            u[i] += ar[i] - s;
+        }
+        use_u = 1;
+    }
+    const double *K1 = a[I_K1];
+    for (int i = 0; i < 6; i++) {
+        double s = K1[i] * e1[i];
+        for (int j = 0; j < 6; j++) s += D1[i * 6 + j] * de1[j];
+        if (use_u)
+            for (int j = 0; j < 6; j++) s += Lam[i * 6 + j] * u[j];
+        F1[i] = s;
+    }
+    for (int k = 0; k < N; k++) {
+        double s = 0.0;
+        for (int i = 0; i < 6; i++) s += J1[i * N + k] * F1[i];
+        if (flags & F_ELBOW) s += x[k];
+        if (flags & F_FEEDFORWARD) s += a[I_NLE][k] - a[I_G][k];
+        tau[k] = s;
+    }
+}
+
+/* update(tau, e1, e2, J1, dJ1, J2, Minv, nle, g, qd, T, p_elbow, p_ref, R_ref, v_ref, a_ref,
+ *        p_elbow_ref, v_elbow_ref, K1, D1, W, K2, D2, d_null, damping, flags)
+ * All arrays contiguous float64 (J1, dJ1, J2: 6 x 7 world-aligned [v; w]; only J2's first three
+ * rows are read). Writes tau [Nm], e1 [m; rad] and e2 [m]. */
+static PyObject *update(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
+    (void)self;
+    if (nargs != I_COUNT + 3) {
+        PyErr_Format(PyExc_TypeError, "update takes %d arguments, got %zd", I_COUNT + 3, nargs);
+        return NULL;
+    }
+    double d_null = PyFloat_AsDouble(args[I_COUNT]);
+    double damping = PyFloat_AsDouble(args[I_COUNT + 1]);
+    long flags = PyLong_AsLong(args[I_COUNT + 2]);
+    if (PyErr_Occurred()) return NULL;
+    Py_buffer b[I_COUNT];
+    double *a[I_COUNT];
+    int got = 0;
+    PyObject *ret = NULL;
+    for (; got < I_COUNT; got++) {
+        int writable = got <= I_E2;
+        if (PyObject_GetBuffer(args[got], &b[got], PyBUF_C_CONTIGUOUS | PyBUF_FORMAT | (writable ? PyBUF_WRITABLE : 0)) != 0) goto done;
+        if (b[got].itemsize != sizeof(double) || b[got].format == NULL || strcmp(b[got].format, "d") != 0 || b[got].len != LEN[got] * (Py_ssize_t)sizeof(double)) {
+            PyErr_Format(PyExc_ValueError, "update: %s must be %zd contiguous float64, got %zd bytes", NAME[got], LEN[got], b[got].len);
+            got++;
+            goto done;
+        }
+        a[got] = (double *)b[got].buf;
+    }
+    law(a, d_null, damping, flags);
+    ret = Py_None;
+    Py_INCREF(ret);
+done:
+    for (int i = 0; i < got; i++) PyBuffer_Release(&b[i]);
+    return ret;
+}
+
+static PyMethodDef methods[] = {
+    {"update", (PyCFunction)(void (*)(void))update, METH_FASTCALL, "The Eq. 9 law from the model terms (see the module source)."},
+    {NULL, NULL, 0, NULL},
+};
+
+static struct PyModuleDef moduledef = {PyModuleDef_HEAD_INIT, "_eq9_kernel", "The Eq. 9 controller's algebra in C.", -1, methods};
+
+PyMODINIT_FUNC PyInit__eq9_kernel(void) {
+    PyObject *m = PyModule_Create(&moduledef);
+    if (m == NULL) return NULL;
+    PyModule_AddIntConstant(m, "RATIO", F_RATIO);
+    PyModule_AddIntConstant(m, "FEEDFORWARD", F_FEEDFORWARD);
+    PyModule_AddIntConstant(m, "ELBOW", F_ELBOW);
+    PyModule_AddIntConstant(m, "HAS_ELBOW_REF", F_HAS_ELBOW_REF);
+    PyModule_AddIntConstant(m, "STATIC_PROJECTOR", F_STATIC_PROJECTOR);
+    return m;
+}
