@@ -26,8 +26,6 @@ driver:
     remote_port: 49938
     local_port: 49937
     mailbox: stanford
-    # lockstep (tests, experiments): wait this long for each answer before counting it missed
-    lockstep_answer_timeout_s: 1.0
     # a ready posture in front of the anthropomorphic mount's shoulder
     q_initial_rad: [0.3, 0.7, 0.2, -1.0, 0.1, 0.5, 0.0]
 bus:

@@ -170,12 +170,12 @@ class KrcLink:
             self.rx.buffer[:n] = p
             self._deliver(n, due if use_due_time else now_s, handler)
 
-    def wait_readable(self, timeout_s: float) -> bool:
+    def wait_readable(self, timeout_s: float, sliced: bool = True) -> bool:
         """Block until a datagram is queued or ``timeout_s`` passes (select: microsecond timeouts),
-        at most ``wait_slice_s`` at a time (the callers wait again until their deadline)."""
+        at most ``wait_slice_s`` at a time when ``sliced`` (the callers wait again until their deadline)."""
         if timeout_s <= 0.0:
             return False
-        if 0.0 < self._slice_s < timeout_s:
+        if sliced and 0.0 < self._slice_s < timeout_s:
             timeout_s = self._slice_s
         r, _, _ = select.select((self.sock,), (), (), timeout_s)
         return bool(r)

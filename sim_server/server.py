@@ -81,6 +81,9 @@ class LinkCounters:
     late: int = 0  # valid answers reflecting an older measurement
     lockstep_timeouts: int = 0
     commands_in_mon: int = 0
+    stalls: int = 0  # lockstep: waits for an answer that ran into the stall timeout (then short waits until answers resume)
+    cmd_measurements: int = 0  # measurements sent in CMD (the answers that steer the arm)
+    cmd_on_time: int = 0
 
 
 class SimServer:
@@ -119,6 +122,8 @@ class SimServer:
         self._cur_seq = -1
         self._cur_answered = False
         self._cur_on_time = False
+        self._cur_in_cmd = False
+        self._stalled = False  # lockstep: the last wait ran into the stall timeout
         self._cur_latency = 0.0
         self._stop = threading.Event()
         self._open_request = threading.Event()
@@ -320,6 +325,7 @@ class SimServer:
             released = seq if seq in out else (out[-1] if out else None)
         self._cur_seq, self._packet_open = seq, True
         self._cur_answered = self._cur_on_time = False
+        self._cur_in_cmd = self.fsm.state is FriState.CMD
         self._send_seq = (seq + 1) & 0xFFFF
         self.counters.measurements += 1
         return released
@@ -346,6 +352,10 @@ class SimServer:
 
     def _close_packet(self) -> None:
         self.stats.record(self._cur_answered, self._cur_on_time, self._cur_latency)
+        if self._cur_in_cmd:
+            c = self.counters
+            c.cmd_measurements += 1
+            c.cmd_on_time += self._cur_on_time
         self._packet_open = False
         self.quality = rate_quality(self.stats, self.cfg.quality, self.cfg.cycle_s)
         self.quality_cycles[_QUALITY_NAME[self.quality]] += 1
@@ -376,6 +386,9 @@ class SimServer:
             if until_answer and self._cur_on_time:
                 return
             if now >= deadline:
+                # what arrived while the step ran (it may end after the deadline) arrived before the
+                # next measurement goes out: it is read now, not booked as missing
+                link.drain(now, self._on_command)
                 return
             wake = deadline
             due = link.next_due_s()
@@ -392,17 +405,29 @@ class SimServer:
         # while shutting down, a remote that has gone quiet is not waited for
         if released is not None and not (self._ending > 0 and self.stats.consecutive_misses > 0):
             link.await_refl, link.await_seen = released, False
-            give_up = time.monotonic() + self.cfg.lockstep_answer_timeout_s
+            # after a stall the remote is not waited for longer than a cycle until it answers again
+            # (a dead remote then lets the KRC fall back to MON in ten cycles, not ten stall timeouts)
+            stalled = self._stalled
+            give_up = time.monotonic() + (self.cfg.cycle_s if stalled else self.cfg.lockstep_answer_timeout_s)
             link.drain(t_sim, self._on_command, tag)
             while not link.await_seen:
                 left = give_up - time.monotonic()
                 if left <= 0.0:
                     self.counters.lockstep_timeouts += 1
+                    if not stalled and self._ending <= 0:
+                        self.counters.stalls += 1
+                        self._stalled = True
+                        log.warning("lockstep stall at cycle %d: no answer to measurement %d within %g s; the cycle counts as missed, and "
+                                    "until the remote answers again each cycle waits %g s", self.cycle, released, self.cfg.lockstep_answer_timeout_s, self.cfg.cycle_s)
                     break
                 if self._stop.is_set() and self._ending <= 0:
                     break  # a stop request does not wait out a long answer timeout
-                if link.wait_readable(min(left, _STOP_POLL_S)):
+                # one blocking wait (no slices: nothing here is timed), woken for a stop request
+                if link.wait_readable(min(left, _STOP_POLL_S), sliced=False):
                     link.drain(t_sim, self._on_command, tag)
+            if link.await_seen and self._stalled:
+                self._stalled = False
+                log.info("lockstep: answers again at cycle %d", self.cycle)
             link.await_refl = -1
         else:
             link.drain(t_sim, self._on_command, tag)
@@ -582,6 +607,7 @@ class SimServer:
             "link": {
                 **dataclasses.asdict(c),
                 "answer_rate": round(c.on_time / c.measurements, 6) if c.measurements else 0.0,
+                "cmd_answer_rate": round(c.cmd_on_time / c.cmd_measurements, 6) if c.cmd_measurements else None,
                 "miss_counter": self.stats.miss_counter,
                 "datagrams_received": self.link.received,
                 "sent": self.link.sent,

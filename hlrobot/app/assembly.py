@@ -77,6 +77,25 @@ def build_watchdog(cfg: AppConfig) -> Watchdog:
     return Watchdog.from_config(watchdog_config(cfg))
 
 
+def robot_clock_waits(cfg: AppConfig) -> bool:
+    """The robot's clock waits for each answer: the emulator in lockstep."""
+    return cfg.driver.simulator is not None and cfg.driver.simulator.timing == "lockstep"
+
+
+def lockstep_driver_config(cfg: AppConfig) -> AppConfig:
+    """In lockstep the one wall-clock limit is the emulator's stall timeout: the runtime's reads
+    wait twice as long (plus 0.1 s), so a measurement lost on the way is the emulator's timeout
+    first (it sends the next one: a sequence gap here), and only an emulator that sends nothing at
+    all is a stall of the robot's side; activation waits at least as long."""
+    if not robot_clock_waits(cfg):
+        return cfg
+    stall = cfg.driver.simulator.lockstep_answer_timeout_s  # type: ignore[union-attr]
+    fri = cfg.driver.fri
+    read_s = max(fri.receive_timeout_s, 2.0 * stall + 0.1)
+    fri = dataclasses.replace(fri, receive_timeout_s=read_s, activate_timeout_s=max(fri.activate_timeout_s, 2.0 * read_s))
+    return dataclasses.replace(cfg, driver=dataclasses.replace(cfg.driver, fri=fri))
+
+
 def build_runtime(
     cfg: AppConfig,
     *,
@@ -85,6 +104,7 @@ def build_runtime(
     inbox: Inbox | None = None,
     driver: Driver | None = None,
 ) -> Runtime:
+    cfg = lockstep_driver_config(cfg)
     model = cfg.robot.build_model()
     ctrl = controller or build_controller(cfg.controller, model, cfg.robot.ee_frame)
     drv = driver or build_driver(cfg.driver)
@@ -94,5 +114,6 @@ def build_runtime(
         safety=build_safety(cfg, model), watchdog=build_watchdog(cfg), telemetry=telemetry, inbox=inbox, hold=hold,
         read_timeout_s=cfg.driver.fri.receive_timeout_s, timing_ring_size=cfg.runtime.timing_ring_size, ee_frame=cfg.robot.ee_frame,
         max_tracking_error_m=cfg.runtime.max_tracking_error_m, tracking_error_cycles=cfg.runtime.tracking_error_cycles,
+        robot_clock_waits=robot_clock_waits(cfg),
     )
     return Runtime(cfg, model, drv, ctrl, loop)

@@ -14,13 +14,10 @@ import time
 from pathlib import Path
 from typing import Any, Callable
 
-from hlrobot.app.execute import execute
 from hlrobot.app.machine import machine_info
 from hlrobot.app.session import Session, robot_session, with_simulator_timing
-from hlrobot.app.standard_motion import standard_motion
 from hlrobot.config import load_app_config
 from hlrobot.driver.errors import ActivationError
-from hlrobot.model.arm_model import ArmModel
 from hlrobot.runtime.loop import MotionStatus
 
 
@@ -79,15 +76,14 @@ def _run_motions(s: Session, ee_frame: str, duration_s: float, motions: list[dic
     loop.run(max_cycles=5)
     t0 = loop.state.t_s
     q_start = loop.state.q_rad.copy()
-    # trajectories are built off the loop thread (~20 ms each: the robot falls back to MON
-    # after 10 missed answers, the watchdog trips after 5) with a model of their own
-    # (the loop's Pinocchio data is in use by the controller)
-    traj_model = loop.run_while(lambda: ArmModel(model.description, model.T_world_base, model.T_parent_tool))
+    # trajectories are built in the worker process (~20 ms each: the robot falls back to MON
+    # after 10 missed answers, the watchdog trips after 5) while the loop keeps answering
+    robot = s.runtime.config.robot
     reverse = False
     while loop.state.t_s - t0 < duration_s:
         q_from = q_start if not reverse else loop.state.q_rad.copy()
-        traj = loop.run_while(lambda: standard_motion(traj_model, q_from, reverse=reverse, ee_frame=ee_frame))
-        res = execute(loop, traj, s.approach_controller, settle_s=0.0, ee_frame=ee_frame)
+        traj = s.run_job("hlrobot.app.jobs:standard_motion", robot, q_from, reverse, ee_frame)
+        res = s.execute(traj, settle_s=0.0, extra_seeds=[])
         motions.append({"status": res.motion.status.value, "reason": res.motion.reason})
         if res.motion.status is not MotionStatus.COMPLETED:
             break

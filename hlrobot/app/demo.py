@@ -19,7 +19,6 @@ from typing import Any, Callable
 
 import numpy as np
 
-from hlrobot.app.execute import execute
 from hlrobot.app.robot_clearance import robot_clearance_m
 from hlrobot.app.session import robot_session, with_simulator_timing
 from hlrobot.app.task_references import plan_task_references
@@ -91,7 +90,7 @@ def run_demo(opts: DemoOptions, say: Callable[[str], None] = print, progress=Non
         total = traj.duration_s + opts.settle_s
         with Progress(f"[3/4] executing ({traj.duration_s:.1f} s motion, approach first)") as p:
             loop = s.loop
-            res = execute(loop, traj, s.approach_controller, extra_seeds=s.ik_seeds, settle_s=opts.settle_s, ee_frame=cfg.robot.ee_frame)
+            res = s.execute(traj, settle_s=opts.settle_s)
             p.done(res.motion.status.value + (f": {res.motion.reason}" if res.motion.reason else ""))
         timing = loop.timing.summary()
         link = s.runtime.driver.link_stats()

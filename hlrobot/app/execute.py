@@ -21,7 +21,10 @@ from hlrobot.control.minimum_jerk import minimum_jerk_profile
 from hlrobot.control.reference_player import ReferencePlayer
 from hlrobot.control.trajectory import JointSamples, TaskTrajectory
 from hlrobot.model.arm_model import ArmModel
-from hlrobot.model.inverse_kinematics import IK_LIMIT_MARGIN_RAD, IkResult, PathIkResult, best_start_posture, solve_ik
+from hlrobot.model.inverse_kinematics import IK_LIMIT_MARGIN_RAD, IkResult, PathIkResult
+from hlrobot.app.jobs import JobRunner, run_in_process
+from hlrobot.config.robot import MountConfig, RobotConfig
+from hlrobot.geometry.so3 import matrix_to_rpy
 from hlrobot.runtime.loop import ControlLoop, Motion, MotionStatus
 
 
@@ -81,6 +84,8 @@ def execute(
     extra_seeds: list[np.ndarray] | None = None,
     max_path_error_m: float = 1e-3,
     max_path_error_rad: float = 0.01,
+    robot: RobotConfig | None = None,
+    run_job: JobRunner | None = None,
 ) -> ExecutionResult:
     """Run approach + motion on an active loop; returns when the motion is over.
 
@@ -93,33 +98,27 @@ def execute(
     When even the best branch misses a waypoint by more than ``max_path_error_m`` /
     ``max_path_error_rad`` (the path leaves what the arm reaches inside its limits), the arm does
     not move: :class:`InfeasiblePathError` (instead of a safety hold halfway through the motion).
+    ``robot`` / ``run_job``: the robot's config section and how to run the IK job (a session's
+    :meth:`~hlrobot.app.session.Session.run_job`: its worker process); without ``run_job`` the IK
+    runs here, between two cycles; without ``robot``, on the loop's model description.
     """
+    if robot is None:
+        robot = _robot_config_of(loop.model)
     model = loop.model
     loop.run(max_cycles=5)  # a fresh measurement
     q_now = loop.state.q_rad.copy()
     cycle_s = loop.state.cycle_s or 0.001
-    T0 = np.eye(4)
-    T0[:3, :3], T0[:3, 3] = trajectory.R_ee[0], trajectory.p_ee_m[0]
     elbow0 = trajectory.p_elbow_m[0] if trajectory.has_elbow and elbow_in_ik else None
-    # IK and the players are built off the loop thread while the loop keeps answering the robot;
-    # the IK uses its own model instance (Pinocchio data is not shared between threads)
-    ik_model = ArmModel(model.description, model.T_world_base, model.T_parent_tool)
-
-    def prepare():
-        if choose_branch:
-            # follow the path from several seeds; start on the branch that keeps off the limits
-            idx = np.linspace(0, len(trajectory.t_s) - 1, path_waypoints).round().astype(int)
-            Ts = np.tile(np.eye(4), (len(idx), 1, 1))
-            Ts[:, :3, :3], Ts[:, :3, 3] = trajectory.R_ee[idx], trajectory.p_ee_m[idx]
-            elbows = trajectory.p_elbow_m[idx] if elbow0 is not None else None
-            path = best_start_posture(ik_model, Ts, q_now, p_world_elbow=elbows, ee_frame=ee_frame, extra_seeds=extra_seeds)
-            seed = path.q_rad[0]
-        else:
-            path, seed = None, q_now
-        ik = solve_ik(ik_model, T0, seed, ee_frame=ee_frame, p_world_elbow=elbow0)
-        return ik, path, (ReferencePlayer(trajectory) if ik.success else None)
-
-    ik, path, motion_player = loop.run_while(prepare)
+    # the IK runs as a job (the session's worker process) while the loop keeps answering the robot
+    idx = np.linspace(0, len(trajectory.t_s) - 1, path_waypoints).round().astype(int) if choose_branch else np.array([0])
+    Ts = np.tile(np.eye(4), (len(idx), 1, 1))
+    Ts[:, :3, :3], Ts[:, :3, 3] = trajectory.R_ee[idx], trajectory.p_ee_m[idx]
+    elbows = trajectory.p_elbow_m[idx] if elbow0 is not None else None
+    ik, path = (run_job or run_in_process)(
+        "hlrobot.app.jobs:start_posture", robot, Ts, q_now, p_world_elbow=elbows, elbow0=elbow0, ee_frame=ee_frame,
+        extra_seeds=extra_seeds, choose_branch=choose_branch,
+    )
+    motion_player = ReferencePlayer(trajectory) if ik.success else None
     if motion_player is None:
         raise ExecutionError(f"{name}: the start pose of the trajectory is not reachable: {ik.message}")
     if path is not None and (path.max_position_error_m > max_path_error_m or path.max_orientation_error_rad > max_path_error_rad):
@@ -151,3 +150,11 @@ def _infeasible(name: str, path: PathIkResult, model: ArmModel, waypoints: int, 
         + (f"held at the {margin_rad} rad IK margin: {', '.join(at)}" if at else "no joint at its limit: out of reach") + "); the arm did not move",
         max_position_error_m=path.max_position_error_m, max_orientation_error_rad=path.max_orientation_error_rad, joints_at_margin=at,
     )
+
+
+def _robot_config_of(model: ArmModel) -> RobotConfig:
+    """A robot section that builds ``model`` again (for callers without their config at hand)."""
+    if model.T_parent_tool is not None:
+        raise ValueError("execute: pass robot= (the robot config) for a model with a tool")
+    T = model.T_world_base
+    return RobotConfig(mount=MountConfig(preset="custom", xyz_m=tuple(float(x) for x in T[:3, 3]), rpy_rad=tuple(float(x) for x in matrix_to_rpy(T[:3, :3]))))

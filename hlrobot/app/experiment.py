@@ -25,7 +25,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-from hlrobot.app.execute import ExecutionError, InfeasiblePathError, execute
+from hlrobot.app.execute import ExecutionError, InfeasiblePathError
 from hlrobot.app.robot_clearance import robot_clearance_m
 from hlrobot.app.session import robot_session, with_simulator_timing
 from hlrobot.app.task_references import PlanningFailed, plan_task_references
@@ -105,7 +105,7 @@ def run_experiment(opts: ExperimentOptions, progress: Callable[[int, int, Cell],
                     try:
                         if s.loop.watchdog.tripped:  # a previous cell left a trip: re-arm (and re-enter command mode)
                             _recover(s)
-                        res = execute(s.loop, refs[c.task].trajectory, s.approach_controller, extra_seeds=s.ik_seeds, settle_s=opts.settle_s, ee_frame=cfg.robot.ee_frame)
+                        res = s.execute(refs[c.task].trajectory, settle_s=opts.settle_s)
                         c.status = res.motion.status.value
                         c.detail = res.motion.reason
                         try:

@@ -18,12 +18,11 @@ from typing import Any, Callable
 
 import numpy as np
 
-from hlrobot.app.execute import ExecutionError, execute
+from hlrobot.app.execute import ExecutionError
 from hlrobot.app.session import robot_session
-from hlrobot.app.task_references import PlanningFailed, plan_task_references
+from hlrobot.app.task_references import PlanningFailed
 from hlrobot.config.app import AppConfig
 from hlrobot.config.tasks import TaskConfig
-from hlrobot.planning.task_setup import load_planning_inputs
 
 MODES = ("hold", "ready")
 
@@ -56,7 +55,6 @@ def serve(cfg: AppConfig, *, with_sim: bool = False, say: Callable[[str], None] 
     if threading.current_thread() is threading.main_thread():
         for sig in (signal.SIGINT, signal.SIGTERM):
             signal.signal(sig, lambda *_: stop.set())
-    inputs = load_planning_inputs(cfg)
     served: list[dict] = []
     mode = "ready"
     with robot_session(cfg, with_sim=with_sim, bus=True) as s:
@@ -82,9 +80,9 @@ def serve(cfg: AppConfig, *, with_sim: bool = False, say: Callable[[str], None] 
                     raise ValueError(f"mode is {mode!r}: goals are refused until a 'ready' mode request")
                 task, scene, name = goal_task(req.payload)
                 say(f"goal {name}: planning (scene {scene})")
-                refs = loop.run_while(lambda: plan_task_references(cfg, task, scene, inputs=inputs, robot_model=None, name=name))
-                tel.publish_plan(name, refs.summary, _plan_samples(refs))
-                res = execute(loop, refs.trajectory, s.approach_controller, extra_seeds=s.ik_seeds, ee_frame=cfg.robot.ee_frame, name=name)
+                trajectory, summary = s.run_job("hlrobot.app.jobs:plan_references", cfg, task, scene, name)
+                tel.publish_plan(name, summary, _plan_samples(trajectory))
+                res = s.execute(trajectory, name=name)
                 metrics = res.motion.metrics()
                 tel.publish_metrics(name, metrics)
                 result.update(ok=res.ok, status=res.motion.status.value, detail=res.motion.reason, metrics=metrics.to_dict())
@@ -97,7 +95,6 @@ def serve(cfg: AppConfig, *, with_sim: bool = False, say: Callable[[str], None] 
     return {"goals": served, "simulator": s.sim_summary}
 
 
-def _plan_samples(refs, rate_hz: float = 50.0) -> dict:
-    tr = refs.trajectory
+def _plan_samples(tr, rate_hz: float = 50.0) -> dict:
     step = max(1, int(round(1.0 / (rate_hz * (tr.t_s[1] - tr.t_s[0])))))
     return {"t_s": tr.t_s[::step], "p_ee_m": tr.p_ee_m[::step], "p_elbow_m": tr.p_elbow_m[::step] if tr.has_elbow else None}

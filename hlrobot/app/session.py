@@ -1,7 +1,7 @@
 """A robot session: the runtime from a config, optionally with the emulator in a subprocess.
 
     with robot_session(cfg, with_sim=True) as s:
-        execute(s.loop, trajectory, s.approach_controller)
+        s.execute(trajectory)          # IK in the session's worker process, then approach + motion
 
 Order matters for ports: the driver binds first (port 0 = any free port), then the emulator
 starts and is pointed at the driver's actual port, then the driver activates (handshake to
@@ -23,12 +23,32 @@ from hlrobot.config.app import AppConfig
 from hlrobot.control.base import Controller
 from hlrobot.control.joint_impedance import JointImpedance
 from hlrobot.runtime.loop import ControlLoop, Inbox
+from hlrobot.app.execute import ExecutionResult, execute  # imported here, not between two cycles (scipy: ~0.3 s)
+from hlrobot.app.jobs import run_in_process
+from hlrobot.runtime.realtime_setup import RealtimeSettings, RealtimeSetup, allowed_cpus, loop_cpu
+from hlrobot.runtime.worker import Worker
 from hlrobot.runtime.telemetry import TelemetrySink
 
 
-#: GIL switch interval in the runtime process [s]: a worker thread (planning, IK, the bus's
-#: event publisher) gives the GIL back to the loop within this, instead of Python's 5 ms default
+#: GIL switch interval in the runtime process [s]: a thread (the bus's event publisher, Zenoh
+#: callbacks) gives the GIL back to the loop within this, instead of Python's 5 ms default
 RUNTIME_SWITCH_INTERVAL_S = 0.0002
+
+
+def loop_cpus(cfg: AppConfig, with_sim: bool) -> tuple[int, ...] | None:
+    """The CPUs of the control loop (and of an emulator it starts) from ``runtime.cpu_affinity``."""
+    aff = cfg.runtime.cpu_affinity
+    if aff == "none":
+        return None
+    if aff == "auto":
+        return (loop_cpu(),) if with_sim else None
+    return tuple(aff)
+
+
+def realtime_settings(cfg: AppConfig, with_sim: bool) -> RealtimeSettings:
+    return RealtimeSettings(
+        cpus=loop_cpus(cfg, with_sim), slice_us=cfg.runtime.scheduler_slice_us, freeze_gc=True, switch_interval_s=RUNTIME_SWITCH_INTERVAL_S,
+    )
 
 
 @dataclass
@@ -38,10 +58,22 @@ class Session:
     bus: Any | None = None
     sim_summary: dict | None = None
     info: dict = field(default_factory=dict)
+    worker: Worker | None = None
+    _warm_up: Any = None
 
     @property
     def loop(self) -> ControlLoop:
         return self.runtime.loop
+
+    def run_job(self, target: str, *args: Any, **kwargs: Any) -> Any:
+        """Run a job (:mod:`hlrobot.app.jobs`) in the worker process while the loop keeps answering
+        the robot (in lockstep the robot's time stands still instead); without a worker, here."""
+        if self.worker is None:
+            return run_in_process(target, *args, **kwargs)
+        if self._warm_up is not None:
+            warm, self._warm_up = self._warm_up, None
+            self.loop.run_until(warm)
+        return self.loop.run_until(self.worker.submit(target, *args, **kwargs))
 
     @property
     def ik_seeds(self) -> list:
@@ -52,6 +84,14 @@ class Session:
 
         q = READY_POSTURES_RAD.get(self.runtime.config.robot.mount.preset)
         return [] if q is None else [np.array(q)]
+
+    def execute(self, trajectory: Any, **kwargs: Any) -> ExecutionResult:
+        """:func:`hlrobot.app.execute.execute` on this session's loop, with its approach controller,
+        IK seeds, EE frame, robot config and worker (keyword arguments override)."""
+        cfg = self.runtime.config
+        kwargs.setdefault("extra_seeds", self.ik_seeds)
+        kwargs.setdefault("ee_frame", cfg.robot.ee_frame)
+        return execute(self.loop, trajectory, self.approach_controller, robot=cfg.robot, run_job=self.run_job, **kwargs)
 
     @property
     def approach_controller(self) -> JointImpedance:
@@ -73,14 +113,19 @@ def robot_session(
 ) -> Iterator[Session]:
     if with_sim and cfg.driver.simulator is None:
         raise ValueError(f"{cfg.source}: --with-sim needs a driver.simulator section (configs/sim.yaml has one)")
-    import sys
-
-    sys.setswitchinterval(RUNTIME_SWITCH_INTERVAL_S)
     rt = build_runtime(cfg, controller=controller, telemetry=telemetry, inbox=inbox)
     session = Session(rt)
     sim = None
     runtime_bus = None
+    settings = realtime_settings(cfg, with_sim)
+    setup = RealtimeSetup(settings)
+    worker = None
     try:
+        # the worker boots (imports, the robot model) while the bus, the emulator and the
+        # handshake start; it runs beside the loop's CPU when the loop has one of its own
+        others = tuple(c for c in allowed_cpus() if not settings.cpus or c not in settings.cpus) or None
+        worker = session.worker = Worker.start(cpus=others if settings.cpus else None)
+        session._warm_up = worker.submit("hlrobot.app.jobs:warm_up", cfg.robot)
         if bus and cfg.bus.enabled:
             from hlrobot.bus.runtime_bus import RuntimeBus
 
@@ -93,9 +138,12 @@ def robot_session(
             from sim_server.process import start_sim_process
 
             port = rt.driver.local_address[1]  # type: ignore[attr-defined]
-            overrides = {"remote_port": port, **(sim_overrides or {})}
+            overrides = {"remote_port": port, **({"cpu_affinity": settings.cpus} if settings.cpus else {}), **(sim_overrides or {})}
             sim = start_sim_process(cfg.driver.simulator, mount=cfg.robot.mount, overrides=overrides)
             session.sim = sim
+        # after the bus's threads and the emulator started (they keep their own CPUs), before activation
+        setup.__enter__()
+        session.info["process_setup"] = setup.applied
         if activate:
             rt.loop.activate(cfg.driver.fri.activate_timeout_s)
         yield session
@@ -103,10 +151,13 @@ def robot_session(
         try:
             rt.shutdown()
         finally:
+            setup.__exit__(None, None, None)
             try:
                 if sim is not None:
                     session.sim_summary = sim.stop()
             finally:
+                if worker is not None:
+                    worker.close()
                 if runtime_bus is not None:
                     runtime_bus.close()
 

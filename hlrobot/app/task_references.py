@@ -26,8 +26,12 @@ class PlanningFailed(RuntimeError):
     """The planner returned no usable trajectory (its status and message are attached)."""
 
     def __init__(self, task: str, result: PlanResult) -> None:
+        self.task = task
         self.result = result
         super().__init__(f"task {task}: plan {result.status}: {result.message}")
+
+    def __reduce__(self):  # planned in the worker process, raised in the runtime's
+        return (type(self), (self.task, self.result))
 
 
 @dataclass

@@ -1,4 +1,4 @@
-"""``hlrobot bench loop|plan|codec|sim``: the project's benchmarks, one subcommand each.
+"""``hlrobot bench loop|plan|codec|controller|sim``: the project's benchmarks, one subcommand each.
 
 Each benchmark is a library function returning a JSON-able dict; this module only parses
 arguments, calls it, and prints a table (or ``--json``). To add one: write an entry in
@@ -65,6 +65,19 @@ def _sim_run(args: argparse.Namespace) -> tuple[dict[str, Any], str]:
     return report, json.dumps(report, indent=2)
 
 
+# ---- controller ---------------------------------------------------------------------------------
+def _controller_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--config", default="configs/sim.yaml", help="application config (default configs/sim.yaml)")
+    p.add_argument("--motions", type=int, default=4, help="standard test motions, back and forth (default 4: 8 s of cycles)")
+    p.add_argument("--no-paced", action="store_true", help="skip the pass paced at the robot's cycle (only back-to-back cycles)")
+
+
+def _controller_run(args: argparse.Namespace) -> tuple[dict[str, Any], str]:
+    bench = importlib.import_module("hlrobot.app.bench_controller")
+    report = bench.run_controller_benchmark(args.config, args.motions, paced=not args.no_paced)
+    return report, json.dumps(report, indent=2)
+
+
 # ---- loop ---------------------------------------------------------------------------------------
 def _loop_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--config", default="configs/sim.yaml")
@@ -81,12 +94,13 @@ BENCHMARKS: dict[str, Benchmark] = {
     "loop": Benchmark("runtime + controller against the emulator at 1 kHz (latency, jitter, link quality)", _loop_args, _loop_run),
     "plan": Benchmark("planning time per task: Eq. 3, Alg. 1 with obstacles, and a free B-spline baseline", _plan_args, _plan_run),
     "codec": Benchmark("FRI datagram decode + encode time", _codec_args, _codec_run),
+    "controller": Benchmark("the configured controller + safety filter alone on the standard motion (no link)", _controller_args, _controller_run),
     "sim": Benchmark("MuJoCo KRC emulator: lockstep real-time factor and realtime jitter", _sim_args, _sim_run),
 }
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("bench", help="run a benchmark (loop, plan, codec, sim)")
+    p = sub.add_parser("bench", help="run a benchmark (loop, plan, codec, controller, sim)")
     s = p.add_subparsers(dest="bench_command", metavar="BENCHMARK", required=True)
     for name, bench in BENCHMARKS.items():
         b = s.add_parser(name, help=bench.help)

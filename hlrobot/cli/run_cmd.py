@@ -52,7 +52,7 @@ def _references(args: argparse.Namespace, cfg, session):
 
 
 def _run(args: argparse.Namespace) -> int:
-    from hlrobot.app.execute import ExecutionError, execute
+    from hlrobot.app.execute import ExecutionError
     from hlrobot.app.session import robot_session, with_simulator_timing
     from hlrobot.config import load_app_config
     from hlrobot.runtime.report import format_metrics
@@ -62,7 +62,7 @@ def _run(args: argparse.Namespace) -> int:
         traj, info = _references(args, cfg, s)
         print(f"hlrobot run: {info.get('source', args.task)}: {traj.duration_s:.2f} s of references, controller {cfg.controller.kind}", flush=True)
         try:
-            res = execute(s.loop, traj, s.approach_controller, extra_seeds=s.ik_seeds, settle_s=args.settle, ee_frame=cfg.robot.ee_frame)
+            res = s.execute(traj, settle_s=args.settle)
         except ExecutionError as exc:
             print(f"hlrobot run: {exc}", file=sys.stderr)
             return 1

@@ -28,7 +28,10 @@ class FriDriverConfig:
     min_start_quality: Literal["bad", "ok", "perfect"] = param(
         "ok", doc="link quality the KRC must report before the driver asks the KRL program to start command mode"
     )
-    receive_timeout_s: float = param(0.02, lo=0.001, hi=1.0, unit="s", doc="longest a read may block")
+    receive_timeout_s: float = param(
+        0.02, lo=0.001, hi=130.0, unit="s", doc="longest a read may block (against the emulator in lockstep at least twice its stall timeout, "
+        "lockstep_answer_timeout_s)",
+    )
     wait_slice_s: float = param(
         0.00005, lo=0.0, hi=0.01, unit="s",
         doc="a read blocks in select() waits at most this long each (microsecond timeouts) until a measurement arrives; on a VM short "

@@ -83,7 +83,11 @@ class SimulatorConfig:
     timing: Literal["realtime", "lockstep"] = param("realtime", doc="realtime: paced by deadlines; lockstep: waits for each answer")
     cycle_s: float = param(0.001, lo=0.001, hi=0.1, unit="s", doc="desiredMsrSampleTime (friOpen takes whole milliseconds)")
     physics_dt_s: float = param(0.0005, lo=1e-5, hi=0.01, unit="s", doc="MuJoCo timestep; must divide cycle_s")
-    lockstep_answer_timeout_s: float = param(0.1, lo=0.001, hi=10.0, unit="s", doc="lockstep: longest wait for an answer before the cycle counts as missed")
+    lockstep_answer_timeout_s: float = param(
+        10.0, lo=0.001, hi=60.0, unit="s",
+        doc="lockstep: the one wall-clock limit: an answer that takes longer is a stall (logged, counted, and the cycle is missed); "
+        "everything else in lockstep runs on simulated time",
+    )
     overrun_threshold_cycles: float = param(0.25, lo=0.0, hi=10.0, unit="cycles", doc="realtime: a measurement sent later than its deadline by more than this is an overrun")
     realtime_priority: int | None = param(
         None, lo=1, hi=99, doc="realtime: SCHED_FIFO priority of the emulator (Linux, needs CAP_SYS_NICE; it never spins, so others keep the CPU); null: normal scheduling"

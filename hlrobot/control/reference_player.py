@@ -19,7 +19,7 @@ import numpy as np
 
 from hlrobot.control.reference import Reference
 from hlrobot.control.trajectory import JointSamples, TaskTrajectory
-from hlrobot.geometry.so3 import exp_so3, log_so3
+from hlrobot.geometry.so3 import exp_so3, log_so3_batch
 
 
 class ReferencePlayer:
@@ -32,9 +32,10 @@ class ReferencePlayer:
         self._is_task = isinstance(trajectory, TaskTrajectory)
         tr = trajectory
         if self._is_task:
-            # relative rotations between consecutive samples, precomputed once
+            # relative rotations between consecutive samples, precomputed once (vectorized: a per-sample
+            # loop took ~12 ms for 3 s of references, between two cycles of the loop that builds it)
             R = tr.R_ee
-            self._dlog = np.array([log_so3(R[i].T @ R[i + 1]) for i in range(len(R) - 1)])
+            self._dlog = log_so3_batch(np.einsum("kji,kjl->kil", R[:-1], R[1:])) if len(R) > 1 else np.zeros((0, 3))
             parts = [tr.p_ee_m, tr.v_ee, tr.a_ee] + ([tr.p_elbow_m, tr.v_elbow, tr.a_elbow] if tr.has_elbow else [])
         else:
             parts = [tr.q_rad, tr.qd_rad_s, tr.qdd_rad_s2]

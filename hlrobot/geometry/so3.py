@@ -93,6 +93,21 @@ def log_so3(R: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
     return out
 
 
+def log_so3_batch(R: np.ndarray) -> np.ndarray:
+    """:func:`log_so3` of each of N rotations (N, 3, 3) -> (N, 3), vectorized (the same branches:
+    first order near 0, the symmetric part near pi)."""
+    R = np.asarray(R, dtype=float)
+    cos_t = np.clip(0.5 * (np.trace(R, axis1=1, axis2=2) - 1.0), -1.0, 1.0)
+    theta = np.arccos(cos_t)
+    v = np.stack([R[:, 2, 1] - R[:, 1, 2], R[:, 0, 2] - R[:, 2, 0], R[:, 1, 0] - R[:, 0, 1]], axis=1)
+    small, near_pi = theta < 1e-6, np.pi - theta < 1e-4
+    k = np.where(small, 0.5 + theta * theta / 12.0, theta / (2.0 * np.sin(np.where(small | near_pi, 1.0, theta))))
+    out = k[:, None] * v
+    for i in np.flatnonzero(near_pi):  # rare: the scalar form
+        out[i] = log_so3(R[i])
+    return out
+
+
 def left_jacobian_inverse_so3(w) -> np.ndarray:
     """J_l^{-1}(w): maps the world angular velocity to d/dt of the rotation vector w."""
     theta = math.sqrt(float(w @ w))

@@ -25,13 +25,9 @@ Lifecycle: ``configure`` -> ``activate`` -> ``run``/``step`` ... -> ``deactivate
 
 from __future__ import annotations
 
-import gc
-import os
-import threading
 import time
 from dataclasses import dataclass, field
 from enum import Enum
-from concurrent.futures import ThreadPoolExecutor
 from typing import Callable, Protocol, TypeVar
 
 from hlrobot.control.base import Controller
@@ -53,25 +49,14 @@ from hlrobot.safety.watchdog import TripReason, Watchdog
 T = TypeVar("T")
 
 
-def _run_in_background(fn: Callable[[], T]) -> T:
-    """Run ``fn`` in this thread under SCHED_IDLE (Linux; elsewhere, or if refused, at niceness 19).
+class Pending(Protocol[T]):
+    """Work running elsewhere (a :class:`~hlrobot.runtime.worker.Job`): polled, then collected."""
 
-    Lowering one's own priority needs no privilege. Under SCHED_IDLE the thread runs only on a
-    CPU nothing else wants, and a waking normal task preempts it at once; a niced thread keeps
-    the CPU to the end of its slice (milliseconds). Measured on the 2-CPU VM with an IK-like load
-    in run_while next to the loop and the realtime emulator: the emulator then stalled for ~6 ms
-    at a time (niceness 19), see the runtime commit message for the numbers. The GIL is still
-    shared with the loop thread.
-    """
-    tid = threading.get_native_id()
-    try:
-        os.sched_setscheduler(tid, os.SCHED_IDLE, os.sched_param(0))
-    except (AttributeError, OSError):
-        try:
-            os.setpriority(os.PRIO_PROCESS, tid, 19)
-        except (AttributeError, OSError):
-            pass
-    return fn()
+    def done(self) -> bool:
+        """Non-blocking: True once :meth:`result` will not wait."""
+
+    def result(self, timeout_s: float | None = None) -> T:
+        """The outcome (waits for it; re-raises the work's exception)."""
 
 
 class Inbox(Protocol):
@@ -135,6 +120,7 @@ class ControlLoop:
         tracking_error_cycles: int = 100,
         ee_frame: str = "flange",
         clock_ns: Callable[[], int] = time.monotonic_ns,
+        robot_clock_waits: bool = False,
     ) -> None:
         self.driver = driver
         self.model = model
@@ -150,6 +136,9 @@ class ControlLoop:
         self._tracking_bad = 0
         self.ee_frame = ee_frame
         self._clock_ns = clock_ns
+        #: the robot's clock waits for each answer (the emulator in lockstep): work between cycles
+        #: costs no robot time, and a read timeout is a stall of the robot's side, not a lost cycle
+        self.robot_clock_waits = bool(robot_clock_waits)
         self.state = RobotState(nq=model.nq)
         self.command = Command(mode=controller.mode, nq=model.nq)
         self.reference = Reference(nq=model.nq)
@@ -171,11 +160,6 @@ class ControlLoop:
         self.driver.configure()
 
     def activate(self, timeout_s: float = 15.0) -> None:
-        # Everything built so far (models, config, imported modules: ~50k objects) leaves the
-        # collector's generations: a full collection walked them all, ~18 ms in the middle of a
-        # motion (measured); afterwards it walks only what was created since.
-        gc.collect()
-        gc.freeze()
         self.driver.activate(self.controller.mode, timeout_s)
         self._active = True
         self.commanding = True
@@ -230,6 +214,9 @@ class ControlLoop:
         status = self.driver.read(state, self.read_timeout_s)
         if status is ReadStatus.TIMEOUT or status is ReadStatus.REJECTED:
             self.missed_reads += 1
+            if status is ReadStatus.TIMEOUT and self.robot_clock_waits and self.commanding:
+                self.watchdog.trip(TripReason.STALL, f"no measurement for {self.read_timeout_s:g} s: the robot's side stalled "
+                                   "(its clock waits for answers, so this is not a lost cycle)", self.read_timeout_s, self.read_timeout_s)
             if not self.watchdog.check(status, state, self.commanding) and self.motion is not None:
                 # nothing to answer, but a motion cannot go on without measurements: end it now,
                 # so run(until_motion_done=True) returns even when the robot went silent
@@ -307,23 +294,19 @@ class ControlLoop:
                 break
         return self.cycle - start
 
-    def run_while(self, fn: Callable[[], T], *, max_cycles: int | None = None) -> T:
-        """Call ``fn`` in a worker thread while the loop keeps answering the robot; return its result.
+    def run_until(self, pending: Pending[T], *, max_cycles: int | None = None) -> T:
+        """Keep answering the robot until ``pending`` (a worker job) is done; return its result.
 
-        Planning, IK or building a reference between motions takes longer than one cycle; the robot
-        must get its answers meanwhile (FRI falls back to monitor mode after a few missed ones), so
-        the loop runs -- holding, or continuing the current motion -- until ``fn`` is done.
-        Exceptions from ``fn`` propagate here.
-
-        The worker runs at the lowest CPU priority (:func:`_run_in_background`): on a small
-        machine it otherwise takes the CPU the loop and the robot (or its emulator) need each
-        cycle.
+        Planning, IK or building a reference takes longer than a cycle, and the robot must get its
+        answers meanwhile (FRI falls back to monitor mode after a few missed ones), so the loop runs
+        -- holding, or continuing the current motion -- and polls the job once per cycle. When the
+        robot's clock waits for each answer (``robot_clock_waits``: the emulator in lockstep) no
+        cycle runs at all: the robot's time stands still while the job runs, so the result does not
+        depend on how long the job took (or on the machine's load). Exceptions of the job propagate.
         """
-        with ThreadPoolExecutor(max_workers=1, thread_name_prefix="hlrobot-prepare") as pool:
-            fut = pool.submit(_run_in_background, fn)
-            if self._active:
-                self.run(stop=fut.done, max_cycles=max_cycles)
-            return fut.result()
+        if self._active and not self.robot_clock_waits:
+            self.run(stop=pending.done, max_cycles=max_cycles)
+        return pending.result()
 
     # ---- internals ------------------------------------------------------------------------------
     def _apply_pending(self, state: RobotState) -> None:

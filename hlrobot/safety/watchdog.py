@@ -15,7 +15,9 @@ commanding, it trips on (first match wins, in this order):
 - ``LOW_QUALITY``       — the robot rates the link below ``min_quality``;
 - ``LEFT_COMMAND_MODE`` — the robot left command mode (e.g. the KRC fell back to MON);
 - ``COMPUTE_OVERRUN``   — ``max_consecutive_overruns`` cycles in a row over ``compute_budget_s``;
-- ``ESTOP``             — :meth:`trip` from the e-stop (bus or CLI) through ``ControlLoop.estop``.
+- ``ESTOP``             — :meth:`trip` from the e-stop (bus or CLI) through ``ControlLoop.estop``;
+- ``STALL``             — tripped by the runtime when a robot whose clock waits for each answer
+  (the emulator in lockstep) sent nothing for the whole (generous) read timeout.
 
 ``host_clock_checks: false`` leaves out the three checks that use the host clock (late periods,
 stale state by age, compute overruns), for robots whose clock is simulated and waits for the
@@ -54,6 +56,7 @@ class TripReason(str, Enum):
     LEFT_COMMAND_MODE = "left_command_mode"
     COMPUTE_OVERRUN = "compute_overrun"
     ESTOP = "estop"
+    STALL = "stall"  # a robot whose clock waits for answers (lockstep emulator) sent nothing for the stall timeout
 
 
 @dataclass(frozen=True)

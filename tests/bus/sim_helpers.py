@@ -76,6 +76,9 @@ def sim_runtime(tmp_path: Path, *, timing: str = "lockstep", sim_overrides: dict
     from sim_server.process import start_sim_process
 
     cfg = sim_app_config(timing)
+    if sim_overrides:  # the runtime sees the emulator it talks to (e.g. its lockstep stall timeout)
+        sim_cfg = dataclasses.replace(cfg.driver.simulator, **sim_overrides)
+        cfg = dataclasses.replace(cfg, driver=dataclasses.replace(cfg.driver, simulator=sim_cfg))
     model = cfg.robot.build_model()
     rt = build_runtime(cfg, controller=JointImpedance(model, [300.0] * 7, [20.0] * 7))
     sim = proxy = None

@@ -1,6 +1,7 @@
 """The watchdog against injected link faults (loopback UDP to the emulator, lockstep, seeded):
 20 % loss trips, 1 % does not; a long delay appearing mid-run, a stopped remote and a stopped
-KRC stream trip; each trip holds and cannot be re-armed while its cause persists.
+KRC stream trip (in lockstep a read that times out is a stall of the robot's side); each trip
+holds and cannot be re-armed while its cause persists.
 
 1 % loss is the emulator's own fault injection, active from its first datagram. A 20 % lossy
 link never lets the robot into command mode (the KRC needs quality OK, i.e. <= 5 % misses, to
@@ -27,7 +28,8 @@ pytestmark = pytest.mark.sim
 #: lost measurement is never answered; long enough that a loaded host's scheduling hiccups
 #: (a few ms, in this process or the proxy) are not misses
 ANSWER_TIMEOUT_S = 0.05
-LINK_REASONS = {TripReason.MISSED_CYCLES, TripReason.STALE_STATE, TripReason.LATE_CYCLES, TripReason.LOW_QUALITY, TripReason.LEFT_COMMAND_MODE}
+#: (in lockstep nothing arriving for the read timeout is a stall: the robot's clock waits for answers)
+LINK_REASONS = {TripReason.MISSED_CYCLES, TripReason.STALE_STATE, TripReason.LATE_CYCLES, TripReason.LOW_QUALITY, TripReason.LEFT_COMMAND_MODE, TripReason.STALL}
 
 
 def _faults(to_remote: float = 0.0, from_remote: float = 0.0) -> dict:
@@ -117,4 +119,5 @@ def test_a_stopped_krc_stream_trips(tmp_path):
             os.kill(run.sim.proc.pid, signal.SIGCONT)
         wd = loop.watchdog
         print(f"\nstopped KRC stream: {wd.trip_reason.value} after {wd.missed_total} empty reads ({wd.trip_detail})")
-        assert wd.trip_reason is TripReason.MISSED_CYCLES and n == 0
+        # in lockstep the robot's clock waits for answers: one read that times out is a stall
+        assert wd.trip_reason is TripReason.STALL and n == 0 and wd.missed_total == 1
