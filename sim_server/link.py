@@ -12,6 +12,7 @@ from __future__ import annotations
 import select
 import socket
 import struct
+import time
 from typing import Callable
 
 import numpy as np
@@ -23,6 +24,17 @@ from sim_server.errors import LinkSetupError
 from sim_server.faults import FaultInjector
 
 _U16 = struct.Struct("<H")
+_TIMESPEC = struct.Struct("@qq")  # struct timespec of SO_TIMESTAMPNS (64-bit Linux)
+_SO_TIMESTAMPNS = getattr(socket, "SO_TIMESTAMPNS", 35)  # Linux; the constant is missing in some Pythons
+
+
+def _stamp(sock: socket.socket) -> bool:
+    """Ask the kernel to time-stamp every received datagram; False where it cannot."""
+    try:
+        sock.setsockopt(socket.SOL_SOCKET, _SO_TIMESTAMPNS, 1)
+        return True
+    except OSError:
+        return False
 #: how often binding port 0 may land on the remote's port before giving up
 _BIND_TRIES = 5
 
@@ -46,6 +58,8 @@ class KrcLink:
         self.inj = from_remote
         self.rx = CommandView(bytearray(COMMAND_RX_CAPACITY))
         self._rx_mv = memoryview(self.rx.buffer)
+        self._rx_list = [self._rx_mv]
+        self._anc_size = socket.CMSG_SPACE(_TIMESPEC.size) if _stamp(self.sock) else 0
         self.sent = 0
         self.send_errors = 0
         self.received = 0
@@ -160,6 +174,48 @@ class KrcLink:
                 handler(self.rx, t)
             else:
                 self._reject(reason)
+
+    def drain_stamped(self, mono_minus_wall_s: float, handler: CommandHandler) -> int:
+        """:meth:`drain` with each datagram's kernel receive time (``SO_TIMESTAMPNS``, wall clock)
+        converted to the monotonic clock (``+ mono_minus_wall_s``): realtime, where the emulator
+        reads its answers at the next deadline rather than when they arrive."""
+        count = 0
+        sock, buf, anc = self.sock, self._rx_list, self._anc_size
+        while True:
+            try:
+                n, ancdata, _, addr = sock.recvmsg_into(buf, anc)
+            except BlockingIOError:
+                return count
+            except OSError:
+                self._reject(RejectReason.SOCKET_ERROR)
+                continue
+            count += 1
+            self.received += 1
+            if addr[0] != self.remote_ip:
+                self._reject(RejectReason.FOREIGN_SOURCE)
+                continue
+            t = mono_minus_wall_s
+            if ancdata:
+                sec, nsec = _TIMESPEC.unpack_from(ancdata[0][2], 0)
+                t += sec + 1e-9 * nsec
+            else:  # no stamp (not Linux): the time of reading
+                t = time.monotonic()
+            if self.inj.active:
+                self.inj.push(bytes(self._rx_mv[:n]), t)
+                continue
+            reason = check_command(self.rx, n)
+            if reason is RejectReason.NONE:
+                handler(self.rx, t)
+            else:
+                self._reject(reason)
+
+    def sleep(self, timeout_s: float) -> None:
+        """A timed wait that does not wake for datagrams (at most ``wait_slice_s`` at a time)."""
+        if timeout_s <= 0.0:
+            return
+        if 0.0 < self._slice_s < timeout_s:
+            timeout_s = self._slice_s
+        time.sleep(timeout_s)
 
     def deliver_due(self, now_s: float, handler: CommandHandler, use_due_time: bool) -> None:
         """Hand the injector's incoming datagrams due at ``now_s`` to validation and ``handler``."""

@@ -1,15 +1,12 @@
 """Realtime pacing against absolute deadlines, and period statistics.
 
-Deadline k is ``t0 + k * cycle`` (no drift from accumulated sleeps). The server blocks in
-``select`` on its socket until the deadline (microsecond timeouts, never a busy spin), so answers
-are time-stamped when they arrive. A measurement sent later than its deadline by more than the
-overrun threshold is an overrun; one later than ``resync_lateness_cycles`` moves the time base to
-now (counted as a resync), so the remote never gets a burst of measurements to catch up: like a
-real KRC the emulator keeps the period, and simulated time falls behind wall time instead.
-
-The answer window of a cycle closes :attr:`RealtimePacer.step_guard_s` before the deadline (1.5
-times the mean duration of decide + physics step, plus 50 us, at most half a cycle), so a cycle
-without an answer still sends its measurement on time.
+Deadline k is ``t0 + k * cycle`` (no drift from accumulated sleeps). The server sleeps until the
+deadline (never a busy spin; answers do not wake it: the kernel time-stamps them), then reads
+the answers, steps the physics and sends the next measurement. A wake-up later than its deadline
+by more than the overrun threshold is an overrun; one later than ``resync_lateness_cycles``
+moves the time base to now (counted as a resync), so the remote never gets a burst of
+measurements to catch up: like a real KRC the emulator keeps the period, and simulated time falls
+behind wall time instead.
 
 Linux adds up to 50 us of timer slack to every timed wait of a normal thread; the server asks
 for 1 us through :class:`hlrobot.runtime.realtime_setup.RealtimeSetup`.
@@ -25,10 +22,6 @@ import numpy as np
 #: histogram resolution and range of period deviations
 _BIN_S = 1e-6
 _NBINS = 100_000
-#: the answer window closes this long before the deadline: factor * mean step time + margin
-_GUARD_FACTOR = 1.5
-_GUARD_MARGIN_S = 50e-6
-_STEP_EMA_GAIN = 0.05
 
 
 def set_realtime_priority(priority: int) -> str | None:
@@ -89,9 +82,6 @@ class RealtimePacer:
         self.period_jitter = DeviationHistogram()  # |send period - cycle|
         self.lateness = DeviationHistogram()  # send time - deadline
         self._last_send: float | None = None
-        self._max_guard_s = 0.5 * cycle_s
-        self._step_ema_s = 0.0
-        self.step_guard_s = min(self._max_guard_s, _GUARD_MARGIN_S)
 
     def start(self, now_s: float) -> None:
         self.t0, self.k, self._last_send = now_s, 0, None
@@ -99,9 +89,9 @@ class RealtimePacer:
     def deadline(self, k: int | None = None) -> float:
         return self.t0 + (self.k if k is None else k) * self.cycle_s
 
-    def on_send(self, now_s: float) -> None:
-        """Book the send of measurement :attr:`k` at ``now_s``."""
-        late = now_s - self.deadline()
+    def on_wake(self, now_s: float) -> None:
+        """Book the wake-up for deadline :attr:`k` + 1 at ``now_s`` (its lateness: overruns, resyncs)."""
+        late = now_s - self.deadline(self.k + 1)
         self.lateness.add(max(late, 0.0))
         if late > self.overrun_s:
             self.overruns += 1
@@ -109,14 +99,12 @@ class RealtimePacer:
             self.t0 += late
             self.resyncs += 1
             self.lost_time_s += late
+
+    def on_send(self, now_s: float) -> None:
+        """Book the send of a measurement at ``now_s`` (the period jitter)."""
         if self._last_send is not None:
             self.period_jitter.add(now_s - self._last_send - self.cycle_s)
         self._last_send = now_s
-
-    def on_step(self, duration_s: float) -> None:
-        """Book how long a decide + physics step took; sizes the guard before the next deadline."""
-        self._step_ema_s += _STEP_EMA_GAIN * (duration_s - self._step_ema_s)
-        self.step_guard_s = min(self._max_guard_s, _GUARD_FACTOR * self._step_ema_s + _GUARD_MARGIN_S)
 
     def advance(self) -> None:
         self.k += 1
@@ -124,7 +112,6 @@ class RealtimePacer:
     def as_dict(self) -> dict[str, object]:
         return {
             "overruns": self.overruns,
-            "step_guard_us": round(self.step_guard_s * 1e6, 1),
             "resyncs": self.resyncs,
             "lost_time_s": round(self.lost_time_s, 6),
             "period_jitter": self.period_jitter.as_dict(),

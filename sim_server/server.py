@@ -2,20 +2,23 @@
 
 Cycle k (simulated time t_k = k * cycle_s):
 
-1. close the statistics packet of measurement k-1 and rate the link quality;
+1. close the statistics packet of measurement k-1 (realtime: after reading what is queued) and
+   rate the link quality;
 2. send measurement k (state at t_k) unless the interface is OFF;
-3. receive answers: realtime, until the answer reflecting k arrives or deadline k+1 minus the
-   time the next step needs (the pacer's step guard) passes; lockstep, until that answer
-   arrives or ``lockstep_answer_timeout_s`` passes;
+3. receive answers: realtime, sleep until deadline k+1 (one timed wake per cycle: answers wait
+   in the socket with the kernel's arrival time stamp, so the remote is not preempted by the
+   emulator waking on its answer), then read them all; lockstep, until the answer reflecting k
+   arrives or ``lockstep_answer_timeout_s`` (the stall timeout) passes;
 4. decide: KRL mailbox of the newest fresh command -> requests; the interface state machine;
    the command into the KRC's setpoints (or miss bridging);
-5. step the physics over [t_k, t_k+1] (servo at the physics rate, command held);
-6. realtime: keep receiving until deadline k+1: an answer to k arriving now still counts as on
-   time for the statistics; its command is applied in the next cycle.
+5. step the physics over [t_k, t_k+1] (servo at the physics rate, command held); measurement
+   k+1 goes out right after it (realtime: deadline k+1 plus the step's duration). An answer that
+   arrives during the step still counts as on time; its command is applied in the next cycle.
 
 An answer is on time when it reflects measurement k and arrives before measurement k+1 goes out;
-its latency is measured from the send of k. In lockstep every time is simulated time (injected
-delays included), which makes runs deterministic for a deterministic remote.
+its latency is measured from the send of k to its arrival (realtime: the kernel's receive time
+stamp). In lockstep every time is simulated time (injected delays included), which makes runs
+deterministic for a deterministic remote.
 """
 
 from __future__ import annotations
@@ -197,7 +200,7 @@ class SimServer:
         cfg = self.cfg
         settings = RealtimeSettings(
             cpus=cfg.cpu_affinity, slice_us=cfg.scheduler_slice_us, freeze_gc=True, switch_interval_s=None,
-            timer_slack_ns=1000 if self._realtime else None,
+            timer_slack_ns=1000 if self._realtime else None, keep_awake=cfg.keep_cpu_awake and self._realtime,
         )
         with RealtimeSetup(settings) as setup:
             self.process_setup = setup.applied
@@ -259,17 +262,16 @@ class SimServer:
         now = time.monotonic() if self._realtime else t_sim
         if self.fsm.state is not FriState.OFF:
             released = self._send_measurement(t_sim, now)
-        sent_now = released is not None and released == self._cur_seq
         self.state_cycles[_STATE_NAME[self.fsm.state]] += 1
         if self._realtime:
-            deadline = self.pacer.deadline(self.pacer.k + 1)
-            self._wait_realtime(deadline - self.pacer.step_guard_s, until_answer=sent_now)
-            t_step = time.monotonic()
+            # one timed wake per cycle: the answer does not wake the emulator (it waits in the
+            # socket, time-stamped by the kernel), so the remote is never preempted by its own send
+            self._sleep_until(self.pacer.deadline(self.pacer.k + 1))
+            self.pacer.on_wake(time.monotonic())
+            self._drain_realtime()
             self._decide(t_sim)
             self._step_physics()
             self._prefill()
-            self.pacer.on_step(time.monotonic() - t_step)
-            self._wait_realtime(deadline, until_answer=False)
             self.pacer.advance()
         else:
             self._wait_lockstep(t_sim, released)
@@ -351,6 +353,8 @@ class SimServer:
         self._state_filled = True
 
     def _close_packet(self) -> None:
+        if self._realtime:  # what arrived while the step ran still arrived before the next send
+            self._drain_realtime()
         self.stats.record(self._cur_answered, self._cur_on_time, self._cur_latency)
         if self._cur_in_cmd:
             c = self.counters
@@ -375,27 +379,33 @@ class SimServer:
                 c.late += 1
         self.inbox.offer(view)
 
-    def _wait_realtime(self, deadline: float, until_answer: bool) -> None:
+    def _drain_realtime(self) -> None:
+        """Read every queued answer (arrival times from the kernel) and what the injectors hold due."""
+        link = self.link
+        now = time.monotonic()
+        link.flush_due(now)
+        link.drain_stamped(self._mono_minus_wall(), self._on_command)
+        link.deliver_due(now, self._on_command, use_due_time=False)
+
+    def _mono_minus_wall(self) -> float:
+        """monotonic - wall clock now (kernel receive stamps are wall-clock times)."""
+        return time.monotonic() - time.time()
+
+    def _sleep_until(self, deadline: float) -> None:
+        """Timed wait to ``deadline`` (monotonic); wakes early only to release injected datagrams
+        that fall due, never for an answer."""
         link = self.link
         while True:
-            if until_answer and self._cur_on_time:
-                return
             now = time.monotonic()
             link.flush_due(now)
             link.deliver_due(now, self._on_command, use_due_time=False)
-            if until_answer and self._cur_on_time:
-                return
             if now >= deadline:
-                # what arrived while the step ran (it may end after the deadline) arrived before the
-                # next measurement goes out: it is read now, not booked as missing
-                link.drain(now, self._on_command)
                 return
             wake = deadline
             due = link.next_due_s()
             if due is not None and due < wake:
                 wake = due
-            if link.wait_readable(wake - now):
-                link.drain(time.monotonic(), self._on_command)
+            link.sleep(wake - now)
 
     def _wait_lockstep(self, t_sim: float, released: int | None) -> None:
         """Wait for the answer to the measurement that left this cycle (with delays: an older one)."""

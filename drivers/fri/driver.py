@@ -2,8 +2,9 @@
 
 One cycle (the KRC is the clock):
 
-- ``read`` blocks until a datagram is queued (never longer than ``receive_timeout_s``, in
-  ``wait_slice_s`` slices when that is set), then drains the socket without blocking. Every
+- ``read`` waits in one system call that also receives (a blocking receive with the kernel
+  timeout ``SO_RCVTIMEO``, never longer than ``receive_timeout_s``; in ``wait_slice_s`` select
+  slices when that is set), then drains what else is queued without blocking. Every
   datagram is checked: source address, size, datagramId, packetSize, enums, finiteness
   (rejects are counted by reason), then its ``sendSeqCount`` is compared with
   the newest accepted one modulo 2^16. Older and duplicate datagrams are dropped; of several newer
@@ -23,10 +24,12 @@ Datagrams are received into three preallocated buffers that rotate between "last
 
 from __future__ import annotations
 
-import math
+import array
+import fcntl
 import select
 import socket
 import struct
+import termios
 import time
 from typing import Any
 
@@ -61,6 +64,7 @@ from hlrobot.driver.interface import Driver, LifecycleState, ReadStatus, WriteSt
 from hlrobot.driver.state import RobotState
 
 _U16 = struct.Struct("<H")
+_TIMEVAL = struct.Struct("@ll")  # struct timeval of SO_RCVTIMEO
 _SEQ_MASK = 0xFFFF
 _SEQ_HALF = 0x8000  # wrap-aware comparison: a difference below half the range means "newer"
 _MAX_DRAIN = 1024  # datagrams per drain; bounds the work a flood can cause in one read
@@ -124,7 +128,13 @@ class FriDriver(Driver):
         self._velocity = JointVelocityEstimator(self.nq, cfg.velocity_filter_hz, cfg.velocity_reset_gap_s)
         self._scratch = RobotState()  # activate/deactivate read into it
         self._sock: socket.socket | None = None
-        self._poller: Any = None
+        self._fd = -1
+        self._fionread = array.array("i", [0])
+        self._rcvtimeo_us = -1
+        self._cand = -1  # this read's candidate buffer (-1: none yet)
+        self._pass_ref: int | None = None
+        self._pass_rejected = False
+        self._pass_received = 0
         self._select_fds: tuple = ()
         self._slice_ns = 0
         self._krc_ip = ""
@@ -165,14 +175,16 @@ class FriDriver(Driver):
         try:
             # No SO_REUSEADDR: a second remote on the same port must fail here, not steal datagrams.
             sock.bind((cfg.local_host, cfg.local_port))
-            sock.setblocking(False)
+            # blocking, with a kernel receive timeout (SO_RCVTIMEO): one system call waits and
+            # receives; queued datagrams are drained with MSG_DONTWAIT after a FIONREAD check
+            sock.setblocking(True)
         except (OSError, OverflowError) as exc:
             sock.close()
             raise ConfigureError(f"cannot bind the FRI remote UDP socket to {address}", address=address, cause=str(exc)) from exc
         self._sock = sock
         self._local_address = sock.getsockname()
-        self._poller = select.poll()
-        self._poller.register(sock, select.POLLIN)
+        self._fd = sock.fileno()
+        self._rcvtimeo_us = -1
         self._select_fds = (sock,)
         # select() cannot watch descriptors >= FD_SETSIZE (1024): then the millisecond poll
         self._slice_ns = int(cfg.wait_slice_s * 1e9) if sock.fileno() < 1024 else 0
@@ -244,7 +256,6 @@ class FriDriver(Driver):
         if self._lifecycle is LifecycleState.ACTIVE:
             self._request = MailboxRequest.STOP
             self._return_to_monitor(_CLOSE_RETURN_TO_MON_S)  # best effort; the KRC stops on silence anyway
-        self._poller.unregister(self._sock)
         self._sock.close()
         self._sock = None
 
@@ -287,105 +298,121 @@ class FriDriver(Driver):
 
     # ---- hot path ----------------------------------------------------------------------------
     def read(self, state: RobotState, timeout_s: float) -> ReadStatus:
-        poller = self._poller
-        if poller is None:
+        if self._sock is None:
             raise LifecycleError(f"FriDriver.read() is not allowed in state {self._lifecycle.value}", allowed="inactive, active")
         if not timeout_s < self._max_timeout_s:  # also catches NaN
             timeout_s = self._max_timeout_s
         elif not timeout_s > 0.0:
             timeout_s = 0.0
         deadline_ns = time.monotonic_ns() + int(timeout_s * 1e9)
-        rejected = False
-        readable = True  # try the socket first: the datagram may be queued already
-        while True:
-            if readable:  # an empty wait slice needs no (failing) receive
-                found, bad = self._drain()
-                if found:
-                    return self._accept(state)
-                rejected = rejected or bad
+        self._cand, self._pass_ref, self._pass_rejected, self._pass_received = -1, self._last_seq, False, 0
+        self._drain_queued()  # the measurement may be queued already
+        while self._cand < 0:
             remaining_ns = deadline_ns - time.monotonic_ns()
             if remaining_ns <= 0:
+                self._end_pass()
                 self.stats.timeouts += 1
-                return ReadStatus.REJECTED if rejected else ReadStatus.TIMEOUT
-            readable = self._wait(remaining_ns)
+                return ReadStatus.REJECTED if self._pass_rejected else ReadStatus.TIMEOUT
+            if self._slice_ns > 0:
+                # select: microsecond timeouts, at most one slice at a time
+                if select.select(self._select_fds, (), (), min(remaining_ns, self._slice_ns) * 1e-9)[0]:
+                    self._drain_queued()
+            elif self._receive_blocking(remaining_ns):
+                self._drain_queued()  # and whatever came with it: the newest wins
+        self._end_pass()
+        self._cur = self._cand
+        return self._accept(state)
 
-    def _wait(self, remaining_ns: int) -> bool:
-        """Block until the socket is readable, at most ``remaining_ns`` and at most one wait slice; True: readable."""
-        if self._slice_ns > 0:
-            # select: microsecond timeouts (poll rounds up to milliseconds)
-            return bool(select.select(self._select_fds, (), (), min(remaining_ns, self._slice_ns) * 1e-9)[0])
-        return bool(self._poller.poll(math.ceil(remaining_ns / 1e6)))
+    def _receive_blocking(self, remaining_ns: int) -> bool:
+        """Wait for one datagram in the kernel (one system call: the wait and the receive; the
+        receive timeout is the socket's SO_RCVTIMEO); True when one arrived."""
+        us = max(1, (remaining_ns + 999) // 1000)  # 0 would mean "forever"
+        if us != self._rcvtimeo_us:
+            self._sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVTIMEO, _TIMEVAL.pack(us // 1_000_000, us % 1_000_000))  # type: ignore[union-attr]
+            self._rcvtimeo_us = us
+        try:
+            n, addr = self._sock.recvfrom_into(self._views[self._rx].buffer)  # type: ignore[union-attr]
+        except (BlockingIOError, InterruptedError, TimeoutError):
+            return False
+        except OSError:  # e.g. an ICMP error the OS reports on the next receive
+            self.stats.on_reject(RejectReason.SOCKET_ERROR)
+            self._pass_rejected = True
+            return False
+        self._take(n, addr)
+        return True
 
-    def _drain(self) -> tuple[bool, bool]:
-        """Read every queued datagram; keep the newest valid one as candidate. (found, any rejected)."""
-        views = self._views
-        stats = self.stats
-        recv = self._sock.recvfrom_into  # type: ignore[union-attr]
-        krc_ip, krc_port = self._krc_ip, self._krc_port
-        cand = -1
-        ref = self._last_seq
-        rejected = False
-        received = 0
+    def _drain_queued(self) -> None:
+        """Read every datagram already queued (FIONREAD first: no failing receive when none is)."""
+        fd, ib, recv = self._fd, self._fionread, self._sock.recvfrom_into  # type: ignore[union-attr]
         for _ in range(_MAX_DRAIN):
-            view = views[self._rx]
+            fcntl.ioctl(fd, termios.FIONREAD, ib, True)
+            if ib[0] == 0:
+                return
             try:
-                n, addr = recv(view.buffer)
+                n, addr = recv(self._views[self._rx].buffer, 0, socket.MSG_DONTWAIT)
             except (BlockingIOError, InterruptedError):
-                break
-            except OSError:  # e.g. an ICMP error the OS reports on the next receive
-                stats.on_reject(RejectReason.SOCKET_ERROR)
-                rejected = True
-                break
-            received += 1
-            if addr[0] != krc_ip or (krc_port is not None and addr[1] != krc_port):
-                stats.on_reject(RejectReason.FOREIGN_SOURCE)
-                rejected = True
-                continue
-            reason, scalars = unpack_measurement(view, n)
-            if reason:
-                stats.on_reject(reason)
-                rejected = True
-                continue
-            seq = _U16.unpack_from(view.buffer, 0)[0]
-            resync = False
-            if ref is not None:
-                d = (seq - ref) & _SEQ_MASK
-                if d == 0 or d >= _SEQ_HALF:
-                    if d == 0:
-                        stats.duplicates += 1
-                    else:
-                        stats.out_of_order += 1
-                    self._stale_streak += 1
-                    if self._stale_streak < self._resync_count:
-                        rejected = True
-                        continue
-                    stats.seq_resyncs += 1
-                    resync = True
-                elif d > 1:
-                    stats.seq_gaps += d - 1
-                    stats.gap_events += 1
-            self._stale_streak = 0
-            cand_is_new = cand >= 0  # a candidate of this drain is being replaced
-            if cand >= 0:
-                stats.drained_stale += 1
-                cand, self._rx = self._rx, cand
-            else:
-                cand = self._rx
-                self._rx = 3 - cand - self._cur if self._cur >= 0 else (cand + 1) % 3  # the buffer in neither role
-            # minimal fix by the sim_server engineer (blocking): with several measurements queued at
-            # the first read, only the first saw ref None; the restart must stick for the candidate.
-            self._cand_resync = resync or ref is None or (self._cand_resync and cand_is_new)
-            self._cand_addr = addr
-            self._cand_scalars = scalars
-            self._cand_recv_ns = time.monotonic_ns()
-            ref = seq
-        if received:
-            stats.received += received
-            stats.t_last_datagram_ns = time.monotonic_ns()
-        if cand < 0:
-            return False, rejected
-        self._cur = cand
-        return True, rejected
+                return
+            except OSError:
+                self.stats.on_reject(RejectReason.SOCKET_ERROR)
+                self._pass_rejected = True
+                return
+            self._take(n, addr)
+
+    def _end_pass(self) -> None:
+        if self._pass_received:
+            self.stats.received += self._pass_received
+            self.stats.t_last_datagram_ns = time.monotonic_ns()
+
+    def _take(self, n: int, addr: Any) -> None:
+        """Check the datagram just received into ``views[_rx]``; keep it as the candidate if it is the newest valid one."""
+        stats = self.stats
+        self._pass_received += 1
+        if addr[0] != self._krc_ip or (self._krc_port is not None and addr[1] != self._krc_port):
+            stats.on_reject(RejectReason.FOREIGN_SOURCE)
+            self._pass_rejected = True
+            return
+        view = self._views[self._rx]
+        reason, scalars = unpack_measurement(view, n)
+        if reason:
+            stats.on_reject(reason)
+            self._pass_rejected = True
+            return
+        seq = _U16.unpack_from(view.buffer, 0)[0]
+        ref = self._pass_ref
+        resync = False
+        if ref is not None:
+            d = (seq - ref) & _SEQ_MASK
+            if d == 0 or d >= _SEQ_HALF:
+                if d == 0:
+                    stats.duplicates += 1
+                else:
+                    stats.out_of_order += 1
+                self._stale_streak += 1
+                if self._stale_streak < self._resync_count:
+                    self._pass_rejected = True
+                    return
+                stats.seq_resyncs += 1
+                resync = True
+            elif d > 1:
+                stats.seq_gaps += d - 1
+                stats.gap_events += 1
+        self._stale_streak = 0
+        cand = self._cand
+        cand_is_new = cand >= 0  # a candidate of this pass is being replaced
+        if cand >= 0:
+            stats.drained_stale += 1
+            cand, self._rx = self._rx, cand
+        else:
+            cand = self._rx
+            self._rx = 3 - cand - self._cur if self._cur >= 0 else (cand + 1) % 3  # the buffer in neither role
+        # with several measurements queued at the first read only the first saw ref None: the
+        # restart must stick for the candidate
+        self._cand_resync = resync or ref is None or (self._cand_resync and cand_is_new)
+        self._cand = cand
+        self._cand_addr = addr
+        self._cand_scalars = scalars
+        self._cand_recv_ns = time.monotonic_ns()
+        self._pass_ref = seq
 
     def _accept(self, state: RobotState) -> ReadStatus:
         view = self._views[self._cur]

@@ -46,8 +46,15 @@ def loop_cpus(cfg: AppConfig, with_sim: bool) -> tuple[int, ...] | None:
 
 
 def realtime_settings(cfg: AppConfig, with_sim: bool) -> RealtimeSettings:
+    cpus = loop_cpus(cfg, with_sim)
+    awake = cfg.runtime.keep_cpu_awake
+    sim = cfg.driver.simulator
+    if awake == "auto":  # the runtime and its own realtime emulator on one CPU
+        keep = bool(cpus) and with_sim and cfg.runtime.cpu_affinity == "auto" and sim is not None and sim.timing == "realtime"
+    else:
+        keep = awake == "on" and bool(cpus)
     return RealtimeSettings(
-        cpus=loop_cpus(cfg, with_sim), slice_us=cfg.runtime.scheduler_slice_us, freeze_gc=True, switch_interval_s=RUNTIME_SWITCH_INTERVAL_S,
+        cpus=cpus, slice_us=cfg.runtime.scheduler_slice_us, freeze_gc=True, switch_interval_s=RUNTIME_SWITCH_INTERVAL_S, keep_awake=keep,
     )
 
 
@@ -138,7 +145,9 @@ def robot_session(
             from sim_server.process import start_sim_process
 
             port = rt.driver.local_address[1]  # type: ignore[attr-defined]
-            overrides = {"remote_port": port, **({"cpu_affinity": settings.cpus} if settings.cpus else {}), **(sim_overrides or {})}
+            # auto: the emulator shares the loop's CPU; an explicit affinity of its own is kept
+            pin_sim = settings.cpus and cfg.runtime.cpu_affinity == "auto" and cfg.driver.simulator.cpu_affinity is None
+            overrides = {"remote_port": port, **({"cpu_affinity": settings.cpus} if pin_sim else {}), **(sim_overrides or {})}
             sim = start_sim_process(cfg.driver.simulator, mount=cfg.robot.mount, overrides=overrides)
             session.sim = sim
         # after the bus's threads and the emulator started (they keep their own CPUs), before activation

@@ -33,10 +33,10 @@ class FriDriverConfig:
         "lockstep_answer_timeout_s)",
     )
     wait_slice_s: float = param(
-        0.00005, lo=0.0, hi=0.01, unit="s",
-        doc="a read blocks in select() waits at most this long each (microsecond timeouts) until a measurement arrives; on a VM short "
-        "waits keep the idle virtual CPU polling instead of halting, which wakes it faster (dev VM: 500 us timed waits overshoot p50 "
-        "140-320 us in one wait, 13 us in 50 us slices; answer rate 0.84-0.89 against 0.79); 0: one poll() with a millisecond timeout",
+        0.0, lo=0.0, hi=0.01, unit="s",
+        doc="a read blocks in select() waits at most this long each (microsecond timeouts) until a measurement arrives; 0 (the default): "
+        "one poll() until the measurement or the read timeout. Slices wake the thread every wait_slice_s: on the 2-vCPU dev VM 50 us slices "
+        "cost ~250 us of CPU per 1 ms cycle (each wake-up of a halted virtual CPU is expensive) and did not shorten the answer latency",
     )
     activate_timeout_s: float = param(15.0, lo=0.1, hi=120.0, unit="s")
     hold_stiffness_nm_rad: float = param(1000.0, lo=0.0, hi=5000.0, unit="Nm/rad", doc="joint stiffness of a safe hold")

@@ -40,6 +40,11 @@ class RuntimeConfig:
         "(they work in turn; a wake-up on one CPU is a context switch, across CPUs an interrupt that costs a hypervisor exit on a VM) "
         "and heavy work (IK, planning) runs on the others; with a real robot no pinning. none = the OS decides. A list: these CPUs",
     )
+    keep_cpu_awake: Literal["auto", "on", "off"] = param(
+        "auto", doc="keep the loop's CPU from halting between cycles (a helper spinning on PAUSE at SCHED_IDLE: it takes time from no task, "
+        "but the CPU shows busy and draws power; see hlrobot/runtime/cpu_awake.py): auto = when the runtime runs its own emulator in "
+        "realtime on one CPU with it; on = whenever the loop is pinned (cpu_affinity); off",
+    )
     scheduler_slice_us: float | None = param(
         100.0, lo=100.0, hi=100000.0, unit="us",
         doc="Linux >= 6.12: ask the scheduler for this slice for the loop thread (no privileges needed): its wake-ups preempt "

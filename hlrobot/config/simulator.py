@@ -102,11 +102,14 @@ class SimulatorConfig:
     scheduler_slice_us: float | None = param(
         100.0, lo=100.0, hi=100000.0, unit="us", doc="Linux >= 6.12: the emulator thread's scheduler slice (see runtime.scheduler_slice_us); null: the default",
     )
+    keep_cpu_awake: bool = param(
+        False, doc="realtime, with cpu_affinity set: keep those CPUs from halting between cycles (see runtime.keep_cpu_awake; a runtime "
+        "that starts the emulator on its own CPU does this for both)",
+    )
     wait_slice_s: float = param(
-        0.00005, lo=0.0, hi=0.01, unit="s",
-        doc="longest single blocking wait (the loop waits again until its deadline or the answer); on a VM short waits keep the idle "
-        "virtual CPU polling instead of halting, so the deadline is met more closely (dev VM: overshoot of a 500 us wait p50 "
-        "140-320 us in one wait, 13 us in 50 us slices; emulator overruns halved); 0: one wait to the deadline",
+        0.0, lo=0.0, hi=0.01, unit="s",
+        doc="realtime: the longest single timed wait (the loop waits again until its deadline); 0 (the default): one wait to the deadline. "
+        "Short slices keep a virtual CPU from halting, at ~10-20 us of CPU per wake-up on the dev VM",
     )
     # ---- addressing -------------------------------------------------------------------------
     remote_host: str = param("127.0.0.1", doc="where the FRI remote listens; answers are accepted only from this address")

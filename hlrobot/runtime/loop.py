@@ -10,7 +10,9 @@ One cycle, always in this order (tests count the calls):
    gets this cycle's compute time, steps 2-4);
 6. ``telemetry.on_cycle`` — hand-off that never blocks;
 7. ``inbox.poll``       — non-blocking check for operator requests (e-stop, re-arm, goals),
-   after the answer left, so it adds no latency; a request takes effect next cycle.
+   after the answer left, so it adds no latency; a request takes effect next cycle;
+8. young garbage collection, when the real-time set-up turned automatic collection off (it
+   would otherwise strike anywhere, a ~1 ms pause inside a cycle's compute).
 
 Read timeouts skip steps 3-6 (there is nothing to answer). Controller switches and motion
 starts requested from outside take effect at the next cycle boundary. A motion whose EE stays farther
@@ -25,6 +27,8 @@ Lifecycle: ``configure`` -> ``activate`` -> ``run``/``step`` ... -> ``deactivate
 
 from __future__ import annotations
 
+import gc
+import math
 import time
 from dataclasses import dataclass, field
 from enum import Enum
@@ -47,6 +51,19 @@ from hlrobot.safety.watchdog import TripReason, Watchdog
 
 
 T = TypeVar("T")
+
+#: young-generation collections the loop runs itself when automatic collection is off
+#: (RealtimeSetup): after the answer left, at CPython's own default thresholds
+_GEN0_THRESHOLD, _GEN1_THRESHOLD = 700, 10
+
+
+def _collect_young_if_due() -> None:
+    """With the automatic collector off, collect generation 0 (and 1) here: after the answer left,
+    never in the middle of a cycle's compute. Generation 2 (everything older) is left to the end of
+    the run (a full pass over a run's objects took ~10-40 ms: tens of cycles)."""
+    g0, g1, _ = gc.get_count()
+    if g0 > _GEN0_THRESHOLD:
+        gc.collect(1 if g1 >= _GEN1_THRESHOLD else 0)
 
 
 class Pending(Protocol[T]):
@@ -135,6 +152,7 @@ class ControlLoop:
         self.tracking_error_cycles = int(tracking_error_cycles)
         self._tracking_bad = 0
         self.ee_frame = ee_frame
+        self._ee_fid = model.frame_id(ee_frame)
         self._clock_ns = clock_ns
         #: the robot's clock waits for each answer (the emulator in lockstep): work between cycles
         #: costs no robot time, and a read timeout is a stall of the robot's side, not a lost cycle
@@ -256,8 +274,10 @@ class ControlLoop:
             self.cycle += 1
             motion = self.motion
             if motion is not None:
-                err = motion.recorder.record(state, ref, t1 - t0, cmd.tau_nm)
-                # a robot that cannot follow (unreachable reference, a collision) must not push on
+                motion.recorder.record(state, ref, t1 - t0, cmd.tau_nm)
+                # a robot that cannot follow (unreachable reference, a collision) must not push on;
+                # measured independently of the controller (the safety filter's kinematics)
+                err = self._ee_error_m(state, ref) if ref.has_cartesian else 0.0
                 self._tracking_bad = self._tracking_bad + 1 if err > self.max_tracking_error_m else 0
                 if self._tracking_bad >= self.tracking_error_cycles:
                     self._tracking_bad = 0
@@ -271,6 +291,8 @@ class ControlLoop:
             self.telemetry.on_cycle(self.cycle, state, cmd, ref)
             if self.inbox is not None:
                 self.inbox.poll(self)
+            if not gc.isenabled():
+                _collect_young_if_due()
         except BaseException as exc:
             self._fail_safe(written, exc)
             raise
@@ -309,6 +331,16 @@ class ControlLoop:
         return pending.result()
 
     # ---- internals ------------------------------------------------------------------------------
+    def _ee_error_m(self, state: RobotState, ref: Reference) -> float:
+        """|p_ref - p_ee| at the measured state [m]: from the safety filter's own kinematics when it
+        watches the EE frame (computed this cycle anyway), else from the model."""
+        p = self.safety.frame_position_m() if self.safety.frame == self.ee_frame else None
+        if p is None:
+            self.model.compute_frames(state.q_rad)
+            p = self.model.pose(self._ee_fid)[:3, 3]
+        (x, y, z), (a, b, c) = ref.p_ee_m.tolist(), p.tolist()
+        return math.sqrt((x - a) ** 2 + (y - b) ** 2 + (z - c) ** 2)
+
     def _apply_pending(self, state: RobotState) -> None:
         if self._pending_controller is not None:
             self.controller = self._pending_controller

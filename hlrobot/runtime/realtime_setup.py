@@ -17,11 +17,16 @@ What it sets, and why (measured on the 2-vCPU development VM, see the README's b
   it is refused and reported, and nothing else changes.
 - garbage collector: ``gc.freeze()`` after a full collection, so objects built during set-up
   (models, configs, modules: ~50k) are never walked again by a collection in the loop (a full
-  collection over them took ~18 ms); ``gc.unfreeze()`` on exit.
+  collection over them took ~18 ms), and automatic collection off: the control loop collects the
+  young generations itself after each answer has left (a generation-1 pass took up to 1.2 ms,
+  wherever it happened to strike); on exit a full collection, ``gc.unfreeze()``, collection on.
 - GIL switch interval (``switch_interval_s``): how soon a thread that holds the GIL (a bus
   callback) must hand it back to the loop; restored on exit.
 - timer slack (``timer_slack_ns``): Linux adds up to 50 us to every timed wait of a normal
   thread; a loop that sleeps to deadlines asks for 1 us (``prctl(PR_SET_TIMERSLACK)``).
+- keeping the loop's CPUs awake (``keep_awake``): a helper process per CPU in ``cpus`` spins on
+  PAUSE at SCHED_IDLE, so the CPU never halts between cycles (:mod:`hlrobot.runtime.cpu_awake`:
+  why, and what it costs).
 
 Nothing here needs privileges, and every step that the OS refuses is reported in
 :attr:`RealtimeSetup.applied` rather than raised: a loop that runs without a short slice is
@@ -36,6 +41,8 @@ import os
 import sys
 from dataclasses import dataclass
 from typing import Any
+
+from hlrobot.runtime.cpu_awake import CpuAwake
 
 _PR_SET_TIMERSLACK, _PR_GET_TIMERSLACK = 29, 30
 #: Linux sched_setattr / sched_getattr syscall numbers (x86_64, aarch64)
@@ -126,6 +133,7 @@ class RealtimeSettings:
     freeze_gc: bool = True
     switch_interval_s: float | None = 0.0002
     timer_slack_ns: int | None = None
+    keep_awake: bool = False
 
 
 class RealtimeSetup:
@@ -135,9 +143,17 @@ class RealtimeSetup:
         self.settings = settings
         self.applied: dict[str, Any] = {}
         self._saved: dict[str, Any] = {}
+        self._awake: list[CpuAwake] = []
 
     def __enter__(self) -> "RealtimeSetup":
         s = self.settings
+        if s.keep_awake:
+            if not s.cpus:
+                self.applied["keep_awake"] = "refused: needs the loop pinned to its CPUs (cpu_affinity)"
+            else:
+                self._awake = [CpuAwake(c).start() for c in s.cpus]
+                problems = [h.problem for h in self._awake if h.problem]
+                self.applied["keep_awake"] = f"refused: {problems[0]}" if problems else sorted(s.cpus)
         if s.cpus is not None:
             try:
                 self._saved["cpus"] = os.sched_getaffinity(0)
@@ -156,7 +172,8 @@ class RealtimeSetup:
         if s.freeze_gc:
             gc.collect()
             gc.freeze()
-            self._saved["gc"] = True
+            self._saved["gc"] = gc.isenabled()
+            gc.disable()
             self.applied["gc_frozen_objects"] = gc.get_freeze_count()
         if s.switch_interval_s is not None:
             self._saved["switch_interval_s"] = sys.getswitchinterval()
@@ -174,14 +191,20 @@ class RealtimeSetup:
 
     def __exit__(self, *exc: object) -> None:
         saved, self._saved = self._saved, {}
+        for h in self._awake:
+            h.stop()
+        self._awake = []
         if "timer_slack_ns" in saved:
             prctl = _prctl()
             if prctl:
                 prctl(_PR_SET_TIMERSLACK, saved["timer_slack_ns"], 0, 0, 0)
         if "switch_interval_s" in saved:
             sys.setswitchinterval(saved["switch_interval_s"])
-        if saved.get("gc"):
+        if "gc" in saved:
             gc.unfreeze()
+            gc.collect()
+            if saved["gc"]:
+                gc.enable()
         if "slice_ns" in saved:
             set_sched_slice_ns(saved["slice_ns"])
         if "cpus" in saved:

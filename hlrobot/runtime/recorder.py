@@ -1,8 +1,10 @@
 """MotionRecorder: what happened during one motion, in arrays preallocated when it starts.
 
-Per cycle it keeps the robot time, the measured EE pose and elbow position (from hlrobot's
-model at the measured q), the references and the compute time. :meth:`metrics` turns that
-into :class:`~hlrobot.runtime.run_metrics.RunMetrics`.
+Per cycle it keeps the robot time, the measured joint positions, the references, the command
+torque and the compute time: a few row copies. The measured EE pose and elbow position are
+computed from the recorded positions with hlrobot's model when :meth:`arrays` is asked for
+(after the motion), not in the cycle. :meth:`Motion.metrics` turns that into
+:class:`~hlrobot.runtime.run_metrics.RunMetrics`.
 """
 
 from __future__ import annotations
@@ -25,9 +27,6 @@ class MotionRecorder:
         self.capacity = n
         self.t_s = np.zeros(n)
         self.q_rad = np.zeros((n, model.nq))
-        self.p_ee = np.zeros((n, 3))
-        self.R_ee = np.zeros((n, 3, 3))
-        self.p_elbow = np.zeros((n, 3))
         self.p_ee_ref = np.zeros((n, 3))
         self.R_ee_ref = np.zeros((n, 3, 3))
         self.v_ee_ref = np.zeros((n, 6))
@@ -38,20 +37,14 @@ class MotionRecorder:
         self.n = 0
         self.dropped = 0
 
-    def record(self, state: RobotState, reference: Reference, compute_ns: int, tau_cmd: np.ndarray) -> float:
-        """Store one cycle; returns the EE position error |p_ref - p| [m] (0 without a Cartesian reference)."""
+    def record(self, state: RobotState, reference: Reference, compute_ns: int, tau_cmd: np.ndarray) -> None:
+        """Store one cycle (dropped, and counted, beyond the capacity)."""
         i = self.n
         if i >= self.capacity:
             self.dropped += 1
-            return 0.0
-        m = self.model
-        m.compute_frames(state.q_rad)  # poses only: the Jacobians and their time variation are not needed here
-        T = m.pose(self.ee_fid)
+            return
         self.t_s[i] = state.t_s
         self.q_rad[i] = state.q_rad
-        self.p_ee[i] = T[:3, 3]
-        self.R_ee[i] = T[:3, :3]
-        self.p_elbow[i] = m.pose(self.elbow_fid)[:3, 3]
         self.p_ee_ref[i] = reference.p_ee_m
         self.R_ee_ref[i] = reference.R_ee
         self.v_ee_ref[i] = reference.v_ee
@@ -60,13 +53,19 @@ class MotionRecorder:
         self.compute_ns[i] = compute_ns
         self.tau_cmd[i] = tau_cmd
         self.n = i + 1
-        if not reference.has_cartesian:
-            return 0.0
-        d = self.p_ee_ref[i] - self.p_ee[i]
-        return float(np.sqrt(d @ d))
 
     def arrays(self) -> dict[str, np.ndarray]:
-        """The recorded samples (copies trimmed to the cycles recorded)."""
+        """The recorded samples (copies trimmed to the cycles recorded), with the measured EE pose
+        and elbow position computed here from the recorded joint positions."""
         n = self.n
-        return {k: getattr(self, k)[:n].copy() for k in (
-            "t_s", "q_rad", "p_ee", "R_ee", "p_elbow", "p_ee_ref", "R_ee_ref", "v_ee_ref", "p_elbow_ref", "has_elbow_ref", "compute_ns", "tau_cmd")}
+        m = self.model
+        p_ee, R_ee, p_elbow = np.zeros((n, 3)), np.zeros((n, 3, 3)), np.zeros((n, 3))
+        for i in range(n):
+            m.compute_frames(self.q_rad[i])
+            T = m.pose(self.ee_fid)
+            p_ee[i], R_ee[i] = T[:3, 3], T[:3, :3]
+            p_elbow[i] = m.pose(self.elbow_fid)[:3, 3]
+        out = {k: getattr(self, k)[:n].copy() for k in (
+            "t_s", "q_rad", "p_ee_ref", "R_ee_ref", "v_ee_ref", "p_elbow_ref", "has_elbow_ref", "compute_ns", "tau_cmd")}
+        out.update(p_ee=p_ee, R_ee=R_ee, p_elbow=p_elbow)
+        return out

@@ -62,6 +62,7 @@ class SafetyFilter:
         self.log = SafetyEventLog(slots=nq, max_events=max_events, repeat_cycles=event_repeat_cycles)
         self.checks: tuple[Check, ...] = tuple(cls(self.limits, self.log) for cls in CHECK_ORDER)
         self.cartesian_checks = model is not None
+        self.frame = frame
         self._ctx = CycleContext(nq, cycle_s, FlangeKinematics(model, frame) if model is not None else None)
         self.cycle = 0
         self.last_action = SafetyAction.PASS
@@ -102,6 +103,12 @@ class SafetyFilter:
             self.holds += 1
         self.last_action = action
         return action
+
+    def frame_position_m(self) -> np.ndarray | None:
+        """World position of the checked frame at the state of the last :meth:`filter` call (the
+        filter's own forward kinematics, independent of the controller), or None without a model."""
+        kin = self._ctx.kinematics()
+        return None if kin is None else kin.p_m
 
     def pop_events(self) -> list[SafetyEvent]:
         return self.log.pop_events()

@@ -20,14 +20,15 @@ def test_histogram_percentiles():
 def test_deadlines_overruns_and_resync():
     p = RealtimePacer(0.001, overrun_threshold_cycles=0.25, resync_lateness_cycles=0.5)
     p.start(10.0)
-    sends = [10.0, 10.001 + 1e-5, 10.002 + 0.0003, 10.003 + 0.002]  # on time, on time, overrun, resync
-    for t in sends:
-        assert p.deadline() <= t
-        p.on_send(t)
+    wakes = [10.001, 10.002 + 1e-5, 10.003 + 0.0003, 10.004 + 0.002]  # on time, on time, overrun, resync
+    for t in wakes:
+        assert p.deadline(p.k + 1) <= t
+        p.on_wake(t)
+        p.on_send(t + 50e-6)
         p.advance()
     assert p.overruns == 2 and p.resyncs == 1
-    assert p.deadline() == pytest.approx(10.005 + 0.001)  # time base moved: the next deadline is one cycle after the late send
-    assert p.period_jitter.count == 3
+    assert p.deadline(p.k + 1) == pytest.approx(10.006 + 0.001)  # time base moved: one cycle after the late wake (10.006)
+    assert p.period_jitter.count == 3 and p.lateness.count == 4
 
 
 def test_realtime_priority_failure_is_reported_not_raised():
