@@ -1,34 +1,81 @@
 """`hlrobot bench loop`: the runtime against the emulator in realtime mode at 1 kHz.
 
 For ``duration_s`` of robot time the full Eq. 9 controller tracks the standard test motion
-back and forth (2 s each way). A host that cannot hold the cycle well enough for the KRC to
-grant command mode gets a report too (``reached_cmd`` false, what the link did meanwhile).
-Reported: the KRC's answer rate and the quality it rated the link, the runtime's controller compute time and read-to-write latency (p50 / p99 / max), the
-measurement period seen by the runtime, watchdog trips, and the machine.
+back and forth (2 s each way), each motion preceded by its IK (in the session's worker
+process) and a joint approach, with the runtime's defaults: runtime and emulator share one CPU,
+the IK runs beside it. ``repeat`` runs, each a fresh session; ``load`` CPU-bound processes
+(``while True: pass``) run beside them for the whole benchmark, as a user's other work would.
+A host that cannot hold the cycle well enough for the KRC to grant command mode gets a report
+too (``reached_cmd`` false, what the link did meanwhile).
+
+Reported per run and over the runs: the KRC's answer rate in command mode (answers reflecting
+their measurement that arrived before the next one went out, counted by the emulator over the
+measurements it sent in CMD), the motions completed, watchdog trips, the runtime's compute
+window (watchdog, reference, controller, safety filter) and read-to-write latency, the
+emulator's period jitter, and the machine. ``floor`` also runs the bare Python exchange
+(``rt_floor/floor.sh`` of the workplace's shared tools) before and after, so every figure
+comes with the floor of the same window.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import os
+import re
+import subprocess
+import sys
 import time
 from pathlib import Path
 from typing import Any, Callable
 
+from hlrobot.app.execute import ExecutionError
 from hlrobot.app.machine import machine_info
 from hlrobot.app.session import Session, robot_session, with_simulator_timing
 from hlrobot.config import load_app_config
 from hlrobot.driver.errors import ActivationError
 from hlrobot.runtime.loop import MotionStatus
 
+#: where the workplace keeps the floor benchmark (override with HLROBOT_RT_FLOOR)
+DEFAULT_FLOOR = Path(__file__).resolve().parents[3] / "shared" / "tools" / "rt_floor" / "floor.sh"
+_QUALITY_ORDER = ["UNACCEPTABLE", "BAD", "OK", "PERFECT"]
 
-def run_loop_benchmark(
-    config: Path | str = "configs/sim.yaml", duration_s: float = 60.0, progress: Callable[[float], None] | None = None
-) -> dict[str, Any]:
+
+def start_load(n: int) -> list[subprocess.Popen]:
+    """``n`` CPU-bound processes (``python3 -c 'while True: pass'``) that end with this one."""
+    procs = []
+    for _ in range(n):
+        procs.append(subprocess.Popen([sys.executable, "-c", "while True: pass"], stdin=subprocess.DEVNULL))
+    return procs
+
+
+def stop_load(procs: list[subprocess.Popen]) -> None:
+    for p in procs:
+        p.kill()
+    for p in procs:
+        p.wait(5.0)
+
+
+def run_floor(path: Path | str | None = None, cycles: int = 5000) -> dict[str, Any]:
+    """The bare Python 1 kHz exchange of the shared tools, now (answer rate, reply latency)."""
+    script = Path(path or os.environ.get("HLROBOT_RT_FLOOR") or DEFAULT_FLOOR)
+    if not script.exists():
+        return {"error": f"no floor script at {script} (set HLROBOT_RT_FLOOR)"}
+    env = {**os.environ, "PY": sys.executable}
+    try:
+        out = subprocess.run(["bash", str(script), "bare", str(cycles)], capture_output=True, text=True, timeout=cycles / 1000 + 60, env=env).stdout
+    except subprocess.TimeoutExpired:
+        return {"error": "the floor script timed out"}
+    m = re.search(r"answer_rate ([0-9.]+) overruns (\d+) latency_us p50 (\d+) p99 (\d+)", out)
+    if not m:
+        return {"error": f"unexpected floor output: {out.strip()[-200:]}"}
+    return {"answer_rate": float(m.group(1)), "overruns": int(m.group(2)), "reply_p50_us": int(m.group(3)), "reply_p99_us": int(m.group(4)), "cycles": cycles}
+
+
+def _one_run(config: Path | str, duration_s: float, progress: Callable[[float], None] | None) -> dict[str, Any]:
     cfg = with_simulator_timing(load_app_config(config), "realtime")
     fri = dataclasses.replace(cfg.driver.fri, local_port=0)
     sim = dataclasses.replace(cfg.driver.simulator, local_port=0)
     cfg = dataclasses.replace(cfg, driver=dataclasses.replace(cfg.driver, fri=fri, simulator=sim))
-    before = machine_info()
     motions: list[dict] = []
     t_wall0 = time.monotonic()
     activation_error = None
@@ -44,35 +91,76 @@ def run_loop_benchmark(
         timing = loop.timing.summary()
         link = s.runtime.driver.link_stats()
         watchdog_trips = loop.watchdog.trips
+        trip = loop.watchdog.trip_reason.value
+        setup = dict(s.info.get("process_setup", {}))
     summary = s.sim_summary or {}
     sim_link = summary.get("link", {})
-    quality = summary.get("quality_cycles", {})
-    cmd_quality = {k: v for k, v in quality.items() if v}
+    quality = {k: v for k, v in summary.get("quality_cycles", {}).items() if v}
     pacing = summary.get("pacing") if isinstance(summary.get("pacing"), dict) else {}
     return {
-        "benchmark": "loop",
-        "duration_s": duration_s,
         "wall_s": round(time.monotonic() - t_wall0, 2),
         "reached_cmd": activation_error is None,
         "activation_error": activation_error,
         "motions": len(motions),
         "motions_completed": sum(m["status"] == "completed" for m in motions),
+        "motion_results": motions,
+        "completed": activation_error is None and bool(motions) and all(m["status"] == "completed" for m in motions),
+        "answer_rate_cmd": sim_link.get("cmd_answer_rate"),
+        "cmd_measurements": sim_link.get("cmd_measurements"),
         "answer_rate": sim_link.get("answer_rate"),
         "krc_miss_counter": sim_link.get("miss_counter"),
-        "quality_cycles": cmd_quality,
-        "quality_reached": max(cmd_quality, key=lambda k: ["UNACCEPTABLE", "BAD", "OK", "PERFECT"].index(k)) if cmd_quality else None,
-        "emulator_overruns": pacing.get("overruns", summary.get("overruns")),
+        "quality_cycles": quality,
+        "quality_reached": max(quality, key=_QUALITY_ORDER.index) if quality else None,
+        "emulator_overruns": pacing.get("overruns"),
         "emulator_period_jitter_us": pacing.get("period_jitter"),
+        "emulator_cpu_us_per_cycle": summary.get("cycle_cpu_us"),
         "runtime_timing_us": timing,
         "driver": {k: link.get(k) for k in ("accepted", "answered", "seq_gaps", "duplicates", "rejects_total", "timeouts")},
         "watchdog_trips": watchdog_trips,
+        "watchdog_trip_reason": trip,
         "fallbacks": summary.get("fallbacks"),
-        "machine": before,
+        "process_setup": setup,
     }
 
 
+def run_loop_benchmark(
+    config: Path | str = "configs/sim.yaml", duration_s: float = 60.0, progress: Callable[[float], None] | None = None, *,
+    repeat: int = 1, load: int = 0, floor: bool = False,
+) -> dict[str, Any]:
+    """See the module docstring; one dict (JSON-able) with the runs and their aggregate."""
+    if repeat < 1 or load < 0 or not duration_s > 0:
+        raise ValueError(f"bench loop: repeat >= 1, load >= 0 and duration > 0 (got repeat={repeat}, load={load}, duration={duration_s})")
+    before = machine_info()
+    hogs = start_load(load)
+    try:
+        floor_before = run_floor() if floor else None
+        runs = [_one_run(config, duration_s, progress) for _ in range(repeat)]
+        floor_after = run_floor() if floor else None
+    finally:
+        stop_load(hogs)
+    rates = [r["answer_rate_cmd"] for r in runs if r["answer_rate_cmd"] is not None]
+    out: dict[str, Any] = {
+        "benchmark": "loop",
+        "duration_s": duration_s,
+        "repeat": repeat,
+        "load_processes": load,
+        "runs_completed": sum(r["completed"] for r in runs),
+        "answer_rate_cmd_min": min(rates) if rates else None,
+        "answer_rate_cmd_mean": round(sum(rates) / len(rates), 6) if rates else None,
+        "runs": runs,
+        "machine": before,
+    }
+    if floor:
+        out["floor"] = {"before": floor_before, "after": floor_after}
+    # the first run's figures at the top level, as one-run reports had them
+    first = runs[0]
+    out.update({k: first[k] for k in ("reached_cmd", "activation_error", "motions", "motions_completed", "answer_rate", "answer_rate_cmd",
+                                        "quality_reached", "runtime_timing_us", "watchdog_trips")})
+    return out
+
+
 def _run_motions(s: Session, ee_frame: str, duration_s: float, motions: list[dict], progress: Callable[[float], None] | None) -> None:
-    loop, model = s.loop, s.runtime.model
+    loop = s.loop
     loop.run(max_cycles=5)
     t0 = loop.state.t_s
     q_start = loop.state.q_rad.copy()
@@ -83,7 +171,11 @@ def _run_motions(s: Session, ee_frame: str, duration_s: float, motions: list[dic
     while loop.state.t_s - t0 < duration_s:
         q_from = q_start if not reverse else loop.state.q_rad.copy()
         traj = s.run_job("hlrobot.app.jobs:standard_motion", robot, q_from, reverse, ee_frame)
-        res = s.execute(traj, settle_s=0.0, extra_seeds=[])
+        try:
+            res = s.execute(traj, settle_s=0.0, extra_seeds=[])
+        except ExecutionError as exc:  # e.g. the approach was aborted by the watchdog
+            motions.append({"status": MotionStatus.ABORTED.value, "reason": str(exc)})
+            break
         motions.append({"status": res.motion.status.value, "reason": res.motion.reason})
         if res.motion.status is not MotionStatus.COMPLETED:
             break

@@ -81,13 +81,29 @@ def _controller_run(args: argparse.Namespace) -> tuple[dict[str, Any], str]:
 # ---- loop ---------------------------------------------------------------------------------------
 def _loop_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--config", default="configs/sim.yaml")
-    p.add_argument("--duration", type=float, default=60.0, help="robot time [s] (default 60)")
+    p.add_argument("--duration", type=float, default=60.0, help="robot time per run [s] (default 60)")
+    p.add_argument("--repeat", type=int, default=1, help="runs, each a fresh session (default 1)")
+    p.add_argument("--load", type=int, default=0, metavar="N", help="start N CPU-bound processes beside the benchmark (default 0)")
+    p.add_argument("--floor", action="store_true", help="also run the bare Python exchange (shared rt_floor tool) before and after")
 
 
 def _loop_run(args: argparse.Namespace) -> tuple[dict[str, Any], str]:
     bench = importlib.import_module("hlrobot.app.bench_loop")
-    report = bench.run_loop_benchmark(args.config, args.duration)
-    return report, json.dumps(report, indent=2)
+    report = bench.run_loop_benchmark(args.config, args.duration, repeat=args.repeat, load=args.load, floor=args.floor)
+    lines = [json.dumps(report, indent=2), ""]
+    for i, r in enumerate(report["runs"], 1):
+        t = r["runtime_timing_us"]
+        lines.append(
+            f"run {i}: {'completed' if r['completed'] else 'NOT completed'} ({r['motions_completed']}/{r['motions']} motions, "
+            f"trip: {r['watchdog_trip_reason']}), answer rate in CMD {r['answer_rate_cmd']}, compute p50/p99 "
+            f"{t.get('compute_us_p50', 0):.0f}/{t.get('compute_us_p99', 0):.0f} us, read-to-write p50/p99 "
+            f"{t.get('read_to_write_us_p50', 0):.0f}/{t.get('read_to_write_us_p99', 0):.0f} us"
+        )
+    lines.append(f"{report['runs_completed']} of {report['repeat']} runs completed; answer rate in CMD min {report['answer_rate_cmd_min']}, "
+                 f"mean {report['answer_rate_cmd_mean']}; {report['load_processes']} CPU-bound processes beside")
+    if "floor" in report:
+        lines.append(f"floor (bare Python exchange): before {report['floor']['before']}, after {report['floor']['after']}")
+    return report, "\n".join(lines)
 
 
 BENCHMARKS: dict[str, Benchmark] = {

@@ -46,9 +46,11 @@ class RuntimeConfig:
         "realtime on one CPU with it; on = whenever the loop is pinned (cpu_affinity); off",
     )
     scheduler_slice_us: float | None = param(
-        100.0, lo=100.0, hi=100000.0, unit="us",
-        doc="Linux >= 6.12: ask the scheduler for this slice for the loop thread (no privileges needed): its wake-ups preempt "
-        "CPU-bound neighbours sooner; refused elsewhere (reported); null: the default slice",
+        500.0, lo=100.0, hi=100000.0, unit="us",
+        doc="Linux >= 6.12: ask the scheduler for this slice for the loop thread (no privileges needed): shorter than the default "
+        "(1.4 ms on 2 CPUs), so its wake-ups preempt CPU-bound neighbours at once, longer than one cycle's work, so it is not "
+        "preempted in the middle of it (dev VM, a CPU-bound process on the same CPU, 365 us of work per cycle: 100 us slices "
+        "stretched 0.1 % of the cycles to 4.4 ms, 500 us kept p99.9 at 0.6-0.8 ms); refused elsewhere (reported); null: the default",
     )
     timing_ring_size: int = param(65536, lo=16, hi=10_000_000, doc="cycles of timing kept for benchmarks and telemetry")
     max_tracking_error_m: float = param(0.05, lo=0.001, hi=1.0, unit="m", doc="a motion whose EE is farther than this from its reference ...")

@@ -100,7 +100,7 @@ class SimulatorConfig:
         "see runtime.cpu_affinity)",
     )
     scheduler_slice_us: float | None = param(
-        100.0, lo=100.0, hi=100000.0, unit="us", doc="Linux >= 6.12: the emulator thread's scheduler slice (see runtime.scheduler_slice_us); null: the default",
+        500.0, lo=100.0, hi=100000.0, unit="us", doc="Linux >= 6.12: the emulator thread's scheduler slice (see runtime.scheduler_slice_us); null: the default",
     )
     keep_cpu_awake: bool = param(
         False, doc="realtime, with cpu_affinity set: keep those CPUs from halting between cycles (see runtime.keep_cpu_awake; a runtime "

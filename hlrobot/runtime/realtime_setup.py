@@ -129,7 +129,7 @@ class RealtimeSettings:
     """What :class:`RealtimeSetup` applies; ``None`` leaves that setting alone."""
 
     cpus: tuple[int, ...] | None = None
-    slice_us: float | None = 100.0
+    slice_us: float | None = 500.0
     freeze_gc: bool = True
     switch_interval_s: float | None = 0.0002
     timer_slack_ns: int | None = None
