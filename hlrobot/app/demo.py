@@ -105,7 +105,7 @@ def run_demo(opts: DemoOptions, say: Callable[[str], None] = print, progress=Non
     result: dict[str, Any] = {
         "task": opts.task, "scene": opts.scene, "mount": cfg.robot.mount.preset,
         "plan": plan, "retarget_scale": refs.retargeter.map.scale,
-        "motion_status": res.motion.status.value, "motion_reason": res.motion.reason,
+        "motion_status": res.motion.status.value, "motion_reason": res.motion.reason, "motion_digest": res.motion.recorder.digest(),
         "metrics": metrics.to_dict(), "robot_clearance_m": robot_clear,
         "timing_us": timing, "watchdog_trips": trips,
         "link": {"krc": link.get("krc"), "seq_gaps": link.get("seq_gaps"), "rejects_total": link.get("rejects_total")},

@@ -56,6 +56,7 @@ class Cell:
     detail: str = ""
     plan: dict = field(default_factory=dict)
     metrics: dict = field(default_factory=dict)
+    motion_digest: str = ""  # sha256 of the recorded motion (equal across lockstep runs)
     robot_clearance_m: float | None = None
     paper_figures_met: dict = field(default_factory=dict)
     wall_s: float = 0.0
@@ -108,6 +109,7 @@ def run_experiment(opts: ExperimentOptions, progress: Callable[[int, int, Cell],
                         res = s.execute(refs[c.task].trajectory, settle_s=opts.settle_s)
                         c.status = res.motion.status.value
                         c.detail = res.motion.reason
+                        c.motion_digest = res.motion.recorder.digest()
                         try:
                             c.metrics = res.motion.metrics().to_dict()
                         except ValueError as exc:  # aborted within its first cycles: nothing to measure

@@ -40,15 +40,12 @@ def _references(args: argparse.Namespace, cfg, session):
         from hlrobot.control.trajectory import TaskTrajectory
 
         return TaskTrajectory.load(args.trajectory), {"source": str(args.trajectory)}
+    # built in the session's worker while the loop keeps answering the robot
     if args.test_motion:
-        from hlrobot.app.standard_motion import standard_motion
-
         session.loop.run(max_cycles=5)
-        return standard_motion(session.runtime.model, session.loop.state.q_rad, ee_frame=cfg.robot.ee_frame), {"source": "test motion"}
-    from hlrobot.app.task_references import plan_task_references
-
-    refs = plan_task_references(cfg, args.task, args.obstacles)
-    return refs.trajectory, refs.summary
+        traj = session.run_job("hlrobot.app.jobs:standard_motion", cfg.robot, session.loop.state.q_rad.copy(), False, cfg.robot.ee_frame)
+        return traj, {"source": "test motion"}
+    return session.run_job("hlrobot.app.jobs:plan_references", cfg, args.task, args.obstacles, args.task)
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -70,9 +67,10 @@ def _run(args: argparse.Namespace) -> int:
         link = s.runtime.driver.link_stats()
     metrics = res.motion.metrics()
     out = {"status": res.motion.status.value, "reason": res.motion.reason, "metrics": metrics.to_dict(), "timing": timing, "plan": info,
+           "motion_digest": res.motion.recorder.digest(),
            "link": {k: link.get(k) for k in ("accepted", "answered", "seq_gaps", "rejects_total", "krc")}, "simulator": s.sim_summary}
     print(format_metrics(metrics))
-    print(f"motion {res.motion.status.value}{': ' + res.motion.reason if res.motion.reason else ''}")
+    print(f"motion {res.motion.status.value}{': ' + res.motion.reason if res.motion.reason else ''}; recorded motion sha256 {out['motion_digest'][:16]}")
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps(out, indent=2, default=float))

@@ -9,6 +9,8 @@ computed from the recorded positions with hlrobot's model when :meth:`arrays` is
 
 from __future__ import annotations
 
+import hashlib
+
 import numpy as np
 
 from hlrobot.control.reference import Reference
@@ -53,6 +55,15 @@ class MotionRecorder:
         self.compute_ns[i] = compute_ns
         self.tau_cmd[i] = tau_cmd
         self.n = i + 1
+
+    def digest(self) -> str:
+        """SHA-256 of what the robot did (robot times, measured positions, commanded torques):
+        two runs of a deterministic setup (the emulator in lockstep) give the same digest."""
+        n = self.n
+        h = hashlib.sha256()
+        for a in (self.t_s[:n], self.q_rad[:n], self.tau_cmd[:n]):
+            h.update(np.ascontiguousarray(a).tobytes())
+        return h.hexdigest()
 
     def arrays(self) -> dict[str, np.ndarray]:
         """The recorded samples (copies trimmed to the cycles recorded), with the measured EE pose

@@ -26,20 +26,49 @@ def _config_with_free_ports(tmp_path: Path) -> Path:
     return p
 
 
-def test_run_test_motion_on_the_emulator_prints_and_writes_metrics(tmp_path):
-    cfg = _config_with_free_ports(tmp_path)
-    out = tmp_path / "run.json"
-    r = subprocess.run(
-        [sys.executable, "-m", "hlrobot", "run", "--config", str(cfg), "--with-sim", "--timing", "lockstep", "--test-motion", "--json", str(out)],
-        cwd=REPO, capture_output=True, text=True, timeout=300,
-    )
+def _run_test_motion(cfg: Path, out: Path, hogs: int = 0) -> subprocess.CompletedProcess:
+    """``hlrobot run --timing lockstep --test-motion`` with ``hogs`` CPU-bound processes beside it."""
+    load = [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(hogs)]
+    try:
+        return subprocess.run(
+            [sys.executable, "-m", "hlrobot", "run", "--config", str(cfg), "--with-sim", "--timing", "lockstep", "--test-motion", "--json", str(out)],
+            cwd=REPO, capture_output=True, text=True, timeout=600,
+        )
+    finally:
+        for p in load:
+            p.kill()
+            p.wait(10)
+
+
+@pytest.fixture(scope="module")
+def idle_run(tmp_path_factory) -> tuple[Path, subprocess.CompletedProcess, dict]:
+    tmp = tmp_path_factory.mktemp("run")
+    cfg = _config_with_free_ports(tmp)
+    out = tmp / "run.json"
+    r = _run_test_motion(cfg, out)
+    return cfg, r, (json.loads(out.read_text()) if out.exists() else {})
+
+
+def test_run_test_motion_on_the_emulator_prints_and_writes_metrics(idle_run):
+    _, r, rep = idle_run
     assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
     assert "EE position error mean / max" in r.stdout and "motion completed" in r.stdout
-    rep = json.loads(out.read_text())
     assert rep["status"] == "completed"
     m = rep["metrics"]
     assert m["ee_position_error_mean_m"] < 5e-3 and m["ee_orientation_error_mean_rad"] < 0.02
     assert rep["simulator"]["returncode"] == 0
+
+
+def test_lockstep_runs_are_bit_identical_with_two_cpu_bound_processes_beside(idle_run, tmp_path):
+    """Lockstep depends on no wall clock: the same motion, to the bit, on a loaded machine."""
+    cfg, _, idle = idle_run
+    out = tmp_path / "loaded.json"
+    r = _run_test_motion(cfg, out, hogs=2)
+    assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
+    loaded = json.loads(out.read_text())
+    assert loaded["motion_digest"] == idle["motion_digest"]
+    timing = {"compute_us_p50", "compute_us_p99", "compute_us_max"}
+    assert {k: v for k, v in loaded["metrics"].items() if k not in timing} == {k: v for k, v in idle["metrics"].items() if k not in timing}
 
 
 def test_run_without_a_trajectory_source_is_a_usage_error():
