@@ -12,7 +12,8 @@ Reported per run and over the runs: the KRC's answer rate in command mode (answe
 their measurement that arrived before the next one went out, counted by the emulator over the
 measurements it sent in CMD), the motions completed, watchdog trips, the runtime's compute
 window (watchdog, reference, controller, safety filter) and read-to-write latency, the
-emulator's period jitter, and the machine. ``floor`` also runs the bare Python exchange
+emulator's period jitter, and the machine; each worker job's time (submit to result, while the
+loop ran) against the same job alone in a fresh worker after the load stopped. ``floor`` also runs the bare Python exchange
 (``rt_floor/floor.sh`` of the workplace's shared tools) before and after, so every figure
 comes with the floor of the same window.
 """
@@ -34,6 +35,7 @@ from hlrobot.app.session import Session, robot_session, with_simulator_timing
 from hlrobot.config import load_app_config
 from hlrobot.driver.errors import ActivationError
 from hlrobot.runtime.loop import MotionStatus
+from hlrobot.runtime.worker import Worker
 
 #: where the workplace keeps the floor benchmark (override with HLROBOT_RT_FLOOR)
 DEFAULT_FLOOR = Path(__file__).resolve().parents[3] / "shared" / "tools" / "rt_floor" / "floor.sh"
@@ -71,7 +73,46 @@ def run_floor(path: Path | str | None = None, cycles: int = 5000) -> dict[str, A
     return {"answer_rate": float(m.group(1)), "overruns": int(m.group(2)), "reply_p50_us": int(m.group(3)), "reply_p99_us": int(m.group(4)), "cycles": cycles}
 
 
-def _one_run(config: Path | str, duration_s: float, progress: Callable[[float], None] | None) -> dict[str, Any]:
+def _record_job_samples(s: Session, samples: dict[str, tuple]) -> None:
+    """Keep the first call of each job (to time it again standalone after the runs)."""
+    run_job = s.run_job
+
+    def recording(target: str, *args: Any, **kwargs: Any) -> Any:
+        samples.setdefault(target, (args, kwargs))
+        return run_job(target, *args, **kwargs)
+
+    s.run_job = recording  # type: ignore[method-assign] - execute() calls self.run_job
+
+
+def time_jobs_standalone(samples: dict[str, tuple], repeat: int = 3) -> dict[str, float]:
+    """Median seconds of each sampled job in a fresh worker with no loop beside it."""
+    out: dict[str, float] = {}
+    worker = Worker.start()
+    try:
+        for target, (args, kwargs) in samples.items():
+            if target.endswith(":warm_up"):
+                continue
+            times = []
+            for _ in range(repeat):
+                t0 = time.monotonic()
+                worker.call(target, *args, **kwargs)
+                times.append(time.monotonic() - t0)
+            out[target.rpartition(":")[2]] = round(sorted(times)[len(times) // 2], 4)
+    finally:
+        worker.close()
+    return out
+
+
+def _job_times(log: list[tuple[str, float]]) -> dict[str, dict[str, float]]:
+    by: dict[str, list[float]] = {}
+    for target, sec in log:
+        by.setdefault(target.rpartition(":")[2], []).append(sec)
+    return {k: {"n": len(v), "median_s": round(sorted(v)[len(v) // 2], 4), "max_s": round(max(v), 4)} for k, v in by.items() if k != "warm_up"}
+
+
+def _one_run(
+    config: Path | str, duration_s: float, progress: Callable[[float], None] | None, samples: dict[str, tuple],
+) -> dict[str, Any]:
     cfg = with_simulator_timing(load_app_config(config), "realtime")
     fri = dataclasses.replace(cfg.driver.fri, local_port=0)
     sim = dataclasses.replace(cfg.driver.simulator, local_port=0)
@@ -80,6 +121,7 @@ def _one_run(config: Path | str, duration_s: float, progress: Callable[[float], 
     t_wall0 = time.monotonic()
     activation_error = None
     with robot_session(cfg, with_sim=True, activate=False) as s:
+        _record_job_samples(s, samples)
         loop = s.loop
         try:
             loop.activate(cfg.driver.fri.activate_timeout_s)
@@ -93,6 +135,7 @@ def _one_run(config: Path | str, duration_s: float, progress: Callable[[float], 
         watchdog_trips = loop.watchdog.trips
         trip = loop.watchdog.trip_reason.value
         setup = dict(s.info.get("process_setup", {}))
+        jobs = _job_times(s.job_log)
     summary = s.sim_summary or {}
     sim_link = summary.get("link", {})
     quality = {k: v for k, v in summary.get("quality_cycles", {}).items() if v}
@@ -120,6 +163,7 @@ def _one_run(config: Path | str, duration_s: float, progress: Callable[[float], 
         "watchdog_trip_reason": trip,
         "fallbacks": summary.get("fallbacks"),
         "process_setup": setup,
+        "worker_jobs": jobs,
     }
 
 
@@ -134,10 +178,17 @@ def run_loop_benchmark(
     hogs = start_load(load)
     try:
         floor_before = run_floor() if floor else None
-        runs = [_one_run(config, duration_s, progress) for _ in range(repeat)]
+        samples: dict[str, tuple] = {}
+        runs = [_one_run(config, duration_s, progress, samples) for _ in range(repeat)]
         floor_after = run_floor() if floor else None
     finally:
         stop_load(hogs)
+    # the same jobs again, alone (no loop, no load): how much the loop and the load slowed them
+    standalone = time_jobs_standalone(samples)
+    in_loop: dict[str, float] = {}
+    for r in runs:
+        for name, t in r["worker_jobs"].items():
+            in_loop[name] = max(in_loop.get(name, 0.0), t["max_s"])
     rates = [r["answer_rate_cmd"] for r in runs if r["answer_rate_cmd"] is not None]
     out: dict[str, Any] = {
         "benchmark": "loop",
@@ -147,6 +198,10 @@ def run_loop_benchmark(
         "runs_completed": sum(r["completed"] for r in runs),
         "answer_rate_cmd_min": min(rates) if rates else None,
         "answer_rate_cmd_mean": round(sum(rates) / len(rates), 6) if rates else None,
+        "worker_jobs": {
+            name: {"standalone_s": t, "in_loop_max_s": in_loop.get(name), "slowdown_max": round(in_loop[name] / t, 2) if in_loop.get(name) and t > 0 else None}
+            for name, t in standalone.items()
+        },
         "runs": runs,
         "machine": before,
     }

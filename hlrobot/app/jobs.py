@@ -19,15 +19,17 @@ from hlrobot.model.arm_model import ArmModel
 #: ``run_job(target, *args, **kwargs)``: how a run executes a job (the session's worker, or in process)
 JobRunner = Callable[..., Any]
 
-_MODELS: dict[RobotConfig, ArmModel] = {}
-_PLANNING_INPUTS: dict[bytes, Any] = {}  # by the pickled config (AppConfig holds lists: not hashable)
+# keyed by the pickled config: configs may hold lists (a mount preset's offsets), not hashable
+_MODELS: dict[bytes, ArmModel] = {}
+_PLANNING_INPUTS: dict[bytes, Any] = {}
 
 
 def robot_model(robot: RobotConfig) -> ArmModel:
     """The arm model of ``robot`` (built on first use in this process, then kept)."""
-    m = _MODELS.get(robot)
+    key = pickle.dumps(robot)
+    m = _MODELS.get(key)
     if m is None:
-        m = _MODELS[robot] = robot.build_model()
+        m = _MODELS[key] = robot.build_model()
     return m
 
 

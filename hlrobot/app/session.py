@@ -66,6 +66,8 @@ class Session:
     sim_summary: dict | None = None
     info: dict = field(default_factory=dict)
     worker: Worker | None = None
+    #: ``(job, seconds)`` of each job run in the worker, submit to result (the loop answered meanwhile)
+    job_log: list = field(default_factory=list)
     _warm_up: Any = None
 
     @property
@@ -80,7 +82,12 @@ class Session:
         if self._warm_up is not None:
             warm, self._warm_up = self._warm_up, None
             self.loop.run_until(warm)
-        return self.loop.run_until(self.worker.submit(target, *args, **kwargs))
+        job = self.worker.submit(target, *args, **kwargs)
+        try:
+            return self.loop.run_until(job)
+        finally:
+            if len(self.job_log) < 10_000:
+                self.job_log.append((target, job.elapsed_s))
 
     @property
     def ik_seeds(self) -> list:

@@ -101,6 +101,8 @@ def _loop_run(args: argparse.Namespace) -> tuple[dict[str, Any], str]:
         )
     lines.append(f"{report['runs_completed']} of {report['repeat']} runs completed; answer rate in CMD min {report['answer_rate_cmd_min']}, "
                  f"mean {report['answer_rate_cmd_mean']}; {report['load_processes']} CPU-bound processes beside")
+    for name, j in report.get("worker_jobs", {}).items():
+        lines.append(f"worker job {name}: alone {j['standalone_s']:.3f} s, beside the loop at most {j['in_loop_max_s']} s (x{j['slowdown_max']})")
     if "floor" in report:
         lines.append(f"floor (bare Python exchange): before {report['floor']['before']}, after {report['floor']['after']}")
     return report, "\n".join(lines)
