@@ -55,14 +55,27 @@ def _codec_run(args: argparse.Namespace) -> tuple[dict[str, Any], str]:
 
 # ---- sim ----------------------------------------------------------------------------------------
 def _sim_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--lockstep-cycles", type=int, default=5000)
-    p.add_argument("--realtime-s", type=float, default=5.0)
+    p.add_argument("--lockstep-cycles", type=int, default=20000,
+                   help="cycles against the minimal remote (a quarter of them against the FRI driver); 0 skips lockstep (default 20000)")
+    p.add_argument("--realtime-s", type=float, default=5.0, help="seconds of the realtime pass; 0 skips it (default 5)")
+    p.add_argument("--cpus", choices=("auto", "none"), default="auto",
+                   help="auto: emulator and remote on one CPU, as a session runs them; none: unpinned (default auto)")
 
 
 def _sim_run(args: argparse.Namespace) -> tuple[dict[str, Any], str]:
     bench = importlib.import_module("sim_server.bench")
-    report = bench.run_sim_benchmark(lockstep_cycles=args.lockstep_cycles, realtime_s=args.realtime_s)
-    return report, json.dumps(report, indent=2)
+    report = bench.run_sim_benchmark(lockstep_cycles=args.lockstep_cycles, realtime_s=args.realtime_s, cpus=args.cpus)
+    lines = [json.dumps(report, indent=2), ""]
+    if "lockstep_minimal" in report:
+        m = report["lockstep_minimal"]
+        lines.append(f"lockstep vs a minimal remote: real-time factor {m['real_time_factor']}, emulator CPU per cycle p50 "
+                     f"{m['emulator_cpu_us'].get('p50_us')} us (p99 {m['emulator_cpu_us'].get('p99_us')})")
+        d = report["lockstep"]
+        lines.append(f"lockstep vs the FRI driver: real-time factor {d['real_time_factor']}, remote CPU {d['remote_cpu_us_per_cycle']} us per cycle")
+    if "realtime" in report:
+        r = report["realtime"]
+        lines.append(f"realtime: answer rate {r['answer_rate']}, period jitter {r['period_jitter_us']}, overruns {r['overruns']}")
+    return report, "\n".join(lines)
 
 
 # ---- controller ---------------------------------------------------------------------------------

@@ -76,10 +76,19 @@ def test_cli_config_errors_name_the_key(tmp_path, capsys):
 
 
 def test_benchmark_entry_point_reports_its_numbers():
-    r = run_sim_benchmark(lockstep_cycles=200, realtime_s=0.2)  # numbers are reported, not judged
-    assert r["lockstep"]["real_time_factor"] > 0.0 and r["lockstep"]["cycles"] == 200
+    r = run_sim_benchmark(lockstep_cycles=400, realtime_s=0.2)  # numbers are reported, not judged
+    m = r["lockstep_minimal"]
+    assert m["cycles"] == 400 and m["real_time_factor"] > 0.0 and m["emulator_cpu_us"]["count"] >= 400
+    assert 0 < m["emulator_cpu_us"]["p50_us"] <= m["emulator_cpu_us"]["p99_us"]
+    assert r["lockstep"]["real_time_factor"] > 0.0 and r["lockstep"]["cycles"] == 100
+    assert m["pinned_cpus"] == r["lockstep"]["pinned_cpus"] and len(m["pinned_cpus"]) == 1  # the pair shares one CPU
     assert {"p50_us", "p99_us", "max_us"} <= set(r["realtime"]["period_jitter_us"])
     assert 0.0 <= r["realtime"]["answer_rate"] <= 1.0
+
+
+def test_benchmark_rejects_an_unknown_cpu_choice():
+    with pytest.raises(ValueError, match="auto, none"):
+        run_sim_benchmark(lockstep_cycles=10, realtime_s=0.0, cpus="all")
 
 
 def test_a_failing_start_reports_the_childs_log():
