@@ -418,6 +418,7 @@ class SimServer:
             # after a stall the remote is not waited for longer than a cycle until it answers again
             # (a dead remote then lets the KRC fall back to MON in ten cycles, not ten stall timeouts)
             stalled = self._stalled
+            answers_before = self.counters.answers
             give_up = time.monotonic() + (self.cfg.cycle_s if stalled else self.cfg.lockstep_answer_timeout_s)
             link.drain(t_sim, self._on_command, tag)
             while not link.await_seen:
@@ -435,7 +436,9 @@ class SimServer:
                 # one blocking wait (no slices: nothing here is timed), woken for a stop request
                 if link.wait_readable(min(left, _STOP_POLL_S), sliced=False):
                     link.drain(t_sim, self._on_command, tag)
-            if link.await_seen and self._stalled:
+            # any valid answer ends the short waits, whichever measurement it reflects: a remote
+            # that resumes is waited for again however slow it is (no wall clock after a stall either)
+            if self._stalled and (link.await_seen or self.counters.answers > answers_before):
                 self._stalled = False
                 log.info("lockstep: answers again at cycle %d", self.cycle)
             link.await_refl = -1

@@ -78,8 +78,11 @@ def run_demo(opts: DemoOptions, say: Callable[[str], None] = print, progress=Non
     plan["clearance_margin_m"] = cfg.planner.clearance_margin_m
 
     # the emulator's scene: the obstacles placed and scaled like the motion
-    sim_cfg = dataclasses.replace(cfg.driver.simulator, scene=list(refs.obstacles_world)) if cfg.driver.simulator else None
-    cfg = dataclasses.replace(cfg, driver=dataclasses.replace(cfg.driver, simulator=sim_cfg))
+    # on free UDP ports: the embedded emulator is found by its port number, not the default (a
+    # running hlrobot or robot link may hold 49937/49938)
+    sim_cfg = dataclasses.replace(cfg.driver.simulator, scene=list(refs.obstacles_world), local_port=0) if cfg.driver.simulator else None
+    fri = dataclasses.replace(cfg.driver.fri, local_port=0) if sim_cfg else cfg.driver.fri
+    cfg = dataclasses.replace(cfg, driver=dataclasses.replace(cfg.driver, simulator=sim_cfg, fri=fri))
 
     with Progress("[2/4] starting the emulator and the runtime") as p:
         session_cm = robot_session(cfg, with_sim=True, bus=cfg.bus.enabled)

@@ -2,6 +2,9 @@
 
 - runtime: ``mode`` (peer by default), ``listen`` endpoints, ``connect`` endpoints, multicast
   scouting off unless enabled; or the JSON5 file in ``zenoh_config`` (access control, TLS).
+  When a listen endpoint is already taken (a Zenoh router on 7447, as a user's machine often
+  has), the runtime connects to it as a client instead of listening, with a warning: tools that connect
+  there reach the runtime through it.
 - tool (``hlrobot echo/record/estop``, tests): same mode, no listening, and it connects to
   ``connect`` plus, in peer mode, the runtime's listen endpoints (read from the JSON5 file when
   the runtime uses one; ``0.0.0.0`` becomes ``127.0.0.1``). A tool may bring its own JSON5
@@ -15,6 +18,7 @@ configs/zenoh/ work from any working directory.
 from __future__ import annotations
 
 import json
+import logging
 from pathlib import Path
 from typing import Literal
 
@@ -23,6 +27,7 @@ import zenoh
 from hlrobot.config.bus import BusConfig
 
 Role = Literal["runtime", "tool"]
+log = logging.getLogger("hlrobot.bus")
 
 #: config keys holding file paths that are resolved relative to the JSON5 file
 _PATH_KEYS = (
@@ -98,6 +103,29 @@ def open_session(cfg: BusConfig, role: Role = "runtime", zenoh_file: Path | None
     try:
         return zenoh.open(conf)
     except Exception as exc:
+        taken = "address already in use" in str(exc).lower()
+        if taken and role == "runtime" and zenoh_file is None and cfg.zenoh_config is None and cfg.mode == "peer" and cfg.listen:
+            return _connect_instead_of_listening(cfg, exc)
         where = zenoh_file or (cfg.zenoh_config if role == "runtime" else None)
         what = f"config file {where}" if where else f"mode {cfg.mode}, listen {cfg.listen}, connect {cfg.connect}"
         raise BusConfigError(f"cannot open the Zenoh session as {role} ({what}): {exc}") from None
+
+
+def _connect_instead_of_listening(cfg: BusConfig, listen_error: Exception) -> zenoh.Session:
+    """Peer runtime whose listen endpoint is taken: connect to whoever holds it (a router, another
+    peer) rather than fail; what is published still reaches tools connected there."""
+    endpoints = [e for e in runtime_listen_endpoints(cfg) if e not in cfg.connect]
+    conf = zenoh.Config()
+    # as a client: a router routes between its clients and peers (between two peers it may not,
+    # expecting them to connect to each other)
+    conf.insert_json5("mode", '"client"')
+    conf.insert_json5("scouting/multicast/enabled", json.dumps(cfg.multicast_scouting))
+    conf.insert_json5("connect/endpoints", json.dumps(list(cfg.connect) + endpoints))
+    try:
+        session = zenoh.open(conf)
+    except Exception as exc:
+        raise BusConfigError(
+            f"cannot open the Zenoh session as runtime: listen {cfg.listen} is taken ({listen_error}) and connecting there failed too: {exc}"
+        ) from None
+    log.warning("bus: %s is already taken (a Zenoh router or another runtime); connected to it as a client instead of listening", ", ".join(cfg.listen))
+    return session

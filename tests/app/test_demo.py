@@ -3,21 +3,39 @@
 from __future__ import annotations
 
 import json
+import socket
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
+import yaml
 
 pytestmark = pytest.mark.sim
 
 REPO = Path(__file__).resolve().parents[2]
 
 
+def _config_with_a_free_bus_port(tmp_path: Path) -> Path:
+    """configs/sim.yaml with the bus on a free port (a user's router may hold 7447); the demo
+    itself puts the embedded emulator on free UDP ports."""
+    data = yaml.safe_load((REPO / "configs" / "sim.yaml").read_text())
+    for key in ("controller", "tasks"):
+        data[key] = str(REPO / "configs" / data[key])
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    data.setdefault("bus", {})["listen"] = [f"tcp/127.0.0.1:{port}"]
+    p = tmp_path / "sim.yaml"
+    p.write_text(yaml.safe_dump(data))
+    return p
+
+
 def test_demo_runs_end_to_end_and_meets_its_targets(tmp_path):
     out = tmp_path / "demo"
+    cfg = _config_with_a_free_bus_port(tmp_path)
     r = subprocess.run(
-        [sys.executable, "-m", "hlrobot", "demo", "--timing", "lockstep", "--out", str(out), "--json", str(tmp_path / "demo.json")],
+        [sys.executable, "-m", "hlrobot", "demo", "--config", str(cfg), "--timing", "lockstep", "--out", str(out), "--json", str(tmp_path / "demo.json")],
         cwd=REPO, capture_output=True, text=True, timeout=600,
     )
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]

@@ -8,6 +8,7 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -133,8 +134,17 @@ def test_record_then_plot_reference_vs_real(moving_runtime, tmp_path, capsys):
     T0 = lwr4_model("industrial").fk(loop.driver.q, "flange")
     tr = minimum_jerk_task_trajectory(T0, [0.0, 0.05, 0.0], [0.0, 0.0, 0.0], 0.5)
     with LoopThread(loop):
-        loop.start_motion(ReferencePlayer(tr), settle_s=5.0)
-        assert main(["record", "*", "--out", str(f), "--connect", f"tcp/127.0.0.1:{port}", "--duration", "1.0", "--chunk-s", "0.2"]) == 0
+        # the motion starts once the recorder writes samples (a loaded machine may take a while to connect it)
+        def start_when_recording() -> None:
+            try:
+                wait_until(lambda: f.exists() and f.read_bytes().count(b"\n") >= 2, 30.0)  # header + a sample
+            finally:
+                loop.start_motion(ReferencePlayer(tr), settle_s=5.0)
+
+        starter = threading.Thread(target=start_when_recording, daemon=True)
+        starter.start()
+        assert main(["record", "*", "--out", str(f), "--connect", f"tcp/127.0.0.1:{port}", "--duration", "3.0", "--chunk-s", "0.2"]) == 0
+        starter.join(5)
     rec = read_recording(f)
     assert rec.by_key("ee") and rec.by_key("reference") and rec.by_key("state")
     assert main(["plot", str(f), "--out", str(png)]) == 0

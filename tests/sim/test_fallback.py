@@ -50,7 +50,9 @@ def test_silent_remote_forces_mon_the_arm_rests_and_restart_needs_the_handshake(
             start(m)
         assert np.abs(m.msr_jnt_pos - q_a).max() < 1e-4
         assert m.quality >= FriQuality.OK
-        # the handshake: one answer without "start", then "start" again
+        # the handshake: one answer without "start" (to a fresh measurement: a second answer to one
+        # already answered comes late in lockstep and is not the KRL program's input), then "start" again
+        m = r.recv()
         r.answer(JI_FLAGS, {15: 30, 16: 0}, jnt_stiffness=zeros, jnt_damping=zeros)
         for _ in range(1000):
             m = r.recv()
