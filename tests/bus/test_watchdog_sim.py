@@ -119,5 +119,7 @@ def test_a_stopped_krc_stream_trips(tmp_path):
             os.kill(run.sim.proc.pid, signal.SIGCONT)
         wd = loop.watchdog
         print(f"\nstopped KRC stream: {wd.trip_reason.value} after {wd.missed_total} empty reads ({wd.trip_detail})")
-        # in lockstep the robot's clock waits for answers: one read that times out is a stall
-        assert wd.trip_reason is TripReason.STALL and n == 0 and wd.missed_total == 1
+        # in lockstep the robot's clock waits for answers: one read that times out is a stall. The
+        # emulator may have sent its next measurement just before it was stopped: that cycle is
+        # still answered, so the stall is on the first or the second read
+        assert wd.trip_reason is TripReason.STALL and n <= 1 and wd.missed_total == 1
