@@ -26,7 +26,12 @@ class WatchdogConfig:
     max_consecutive_late: int = param(5, lo=1, hi=10000, doc="late periods in a row before a trip")
     stale_state_s: float = param(0.02, lo=0.001, hi=1.0, unit="s", doc="the newest valid measurement is older than this (host clock): stale")
     max_frozen_timestamps: int = param(3, lo=1, hi=10000, doc="measurements in a row whose robot timestamp did not advance: stale")
-    min_quality: Literal["unacceptable", "bad", "ok", "perfect"] = param("ok", doc="lowest FRI link quality to keep commanding")
+    min_quality: Literal["unacceptable", "bad", "ok", "perfect"] = param(
+        "bad", doc="lowest FRI link quality to keep commanding. bad (the default) is what the KRC itself allows in command mode "
+        "(UNACCEPTABLE forces MON; single lost answers are bridged by extrapolation; outages trip max_consecutive_missed first). "
+        "ok trips on a burst of > 5 misses in 100 cycles, which even a bare Python 1 kHz exchange shows on an idle machine "
+        "(dev VM: 1 of 3 runs of 60 s had 8 in one window)",
+    )
     compute_budget_s: float = param(0.0008, lo=1e-5, hi=0.1, unit="s", doc="controller+safety compute time before an overrun is counted")
     max_consecutive_overruns: int = param(10, lo=1, hi=10000, doc="compute overruns in a row before a trip")
     max_events: int = param(256, lo=8, hi=100000, doc="watchdog events kept until the bus drains them (oldest dropped)")

@@ -149,8 +149,18 @@ def test_consecutive_compute_overruns_trip():
     assert link.wd.trip_reason is TripReason.COMPUTE_OVERRUN and not link.tick()
 
 
-def test_a_trip_is_latched_and_keeps_its_first_reason():
+def test_by_default_a_bad_link_keeps_commanding_as_the_krc_does_and_unacceptable_trips():
     link = Link()
+    link.run(5)
+    link.state.quality = LinkQuality.BAD  # a burst of lost answers: the KRC still commands
+    assert all(link.tick() for _ in range(100))
+    link.state.quality = LinkQuality.UNACCEPTABLE  # the KRC is about to force MON
+    assert not link.tick()
+    assert link.wd.trip_reason is TripReason.LOW_QUALITY and "unacceptable < bad" in link.wd.trip_detail
+
+
+def test_a_trip_is_latched_and_keeps_its_first_reason():
+    link = Link(WatchdogConfig(min_quality="ok"))
     link.run(3)
     link.wd.trip(TripReason.ESTOP, "operator")
     link.state.quality = LinkQuality.BAD
@@ -160,7 +170,7 @@ def test_a_trip_is_latched_and_keeps_its_first_reason():
 
 
 def test_rearm_is_refused_while_the_cause_persists_then_accepted():
-    link = Link()
+    link = Link(WatchdogConfig(min_quality="ok"))
     link.run(3)
     link.state.quality = LinkQuality.BAD
     assert not link.tick()
