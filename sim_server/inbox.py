@@ -2,7 +2,8 @@
 
 "Newest" is by the remote's own ``sendSeqCount`` (u16, compared modulo 2^16), so a reordered or
 duplicated datagram never replaces a newer one. A datagram more than :data:`RESTART_GAP` counts
-behind is taken as a restarted remote (its counter began again) and accepted.
+behind is taken as a restarted remote (its counter began again) and accepted; one more than
+:data:`MAX_JUMP` ahead only when the datagram after it continues from it.
 """
 
 from __future__ import annotations
@@ -19,6 +20,9 @@ _U16 = struct.Struct("<H")  # krl.boolData (offset 136)
 _FLAGS = struct.Struct("<I")  # cmd.cmdFlags (offset 140)
 #: a counter this far behind the newest means the remote restarted, not reordering
 RESTART_GAP = 100
+#: a counter this far ahead of the newest is suspicious (a stray or forged datagram taken as newest
+#: would make every real answer look older): kept only when the next datagram continues from it
+MAX_JUMP = 32
 
 
 def seq_newer(a: int, b: int) -> bool:
@@ -83,6 +87,8 @@ class CommandInbox:
         self.duplicates = 0
         self.stale = 0  # older than the newest (reordered)
         self.restarts = 0
+        self.jumps_refused = 0  # far ahead, not (yet) confirmed by a successor
+        self._suspect = -1
 
     def offer(self, v: CommandView) -> bool:
         """Keep ``v`` if it is newer than what we have; returns whether it was kept."""
@@ -91,11 +97,19 @@ class CommandInbox:
             if seq == self.newest.remote_seq:
                 self.duplicates += 1
                 return False
-            if not seq_newer(seq, self.newest.remote_seq):
+            ahead = (seq - self.newest.remote_seq) & 0xFFFF
+            if not 0 < ahead < 0x8000:
                 if ((self.newest.remote_seq - seq) & 0xFFFF) <= RESTART_GAP:
                     self.stale += 1
                     return False
                 self.restarts += 1
+            elif ahead > MAX_JUMP:
+                prev, self._suspect = self._suspect, seq
+                if prev < 0 or not 0 < ((seq - prev) & 0xFFFF) <= 3:
+                    self.jumps_refused += 1
+                    return False
+                self.restarts += 1
+        self._suspect = -1
         self.newest.load(v)
         self.fresh = True
         return True
@@ -109,4 +123,5 @@ class CommandInbox:
 
     def reset(self) -> None:
         self.newest.remote_seq = -1
+        self._suspect = -1
         self.fresh = False

@@ -2,8 +2,11 @@
 
 Addressing (spec: "Ports and addressing"): the emulator binds its own port (``local_port``, 0 for
 any free one) and sends every measurement to the configured remote address; it never sends from
-the remote's port. Answers are accepted only from the remote's IP address (any source port: the
-remote answers from wherever its socket is). Datagrams are validated with the shared codec
+the remote's port. Answers are accepted only from the remote's IP address and, once a valid one
+arrived, only from that source port (the remote answers from wherever its socket is; the lock
+moves to another port only after :data:`PORT_UNLOCK_S` without a valid answer from the locked
+one, e.g. a restarted remote): a stray or forged datagram from another port of the remote's host
+is foreign. Datagrams are validated with the shared codec
 (:func:`drivers.fri.codec.check_command`); rejects are counted by reason.
 """
 
@@ -26,6 +29,8 @@ from sim_server.faults import FaultInjector
 _U16 = struct.Struct("<H")
 _TIMESPEC = struct.Struct("@qq")  # struct timespec of SO_TIMESTAMPNS (64-bit Linux)
 _SO_TIMESTAMPNS = getattr(socket, "SO_TIMESTAMPNS", 35)  # Linux; the constant is missing in some Pythons
+#: the source-port lock moves to a new port only after this long without a valid answer [s]
+PORT_UNLOCK_S = 1.0
 
 
 def _stamp(sock: socket.socket) -> bool:
@@ -65,6 +70,8 @@ class KrcLink:
         self.received = 0
         self.rejected: dict[str, int] = {}
         self.await_refl = -1  # lockstep: the reflSeqCount being waited for
+        self._port = -1  # source port of the remote's valid answers (-1: not locked yet)
+        self._t_port_s = 0.0  # arrival time of the last valid answer from it
         self.await_seen = False
         #: lockstep: simulated time each measurement (by sendSeqCount) left the injector
         self.released_at = [0.0] * (1 << 16)  # a list: indexing it with an int is ~10x cheaper than numpy
@@ -155,20 +162,23 @@ class KrcLink:
                 continue
             count += 1
             self.received += 1
-            if addr[0] != self.remote_ip:
-                self._reject(RejectReason.FOREIGN_SOURCE)
-                continue
             refl = _U16.unpack_from(self.rx.buffer, 2)[0] if n >= 4 else -1
             t = now_s if tag is None or refl < 0 else tag(refl)
+            if addr[0] != self.remote_ip or (addr[1] != self._port and self._port >= 0 and t - self._t_port_s < PORT_UNLOCK_S):
+                self._reject(RejectReason.FOREIGN_SOURCE)
+                continue
             if self.inj.active:  # validated when the injector delivers it
                 # only a valid command ends a lockstep wait: garbage that happens to carry the awaited
                 # reflSeqCount (and the command size) must not let the step run before the real answer
-                if refl == self.await_refl and check_command(self.rx, n) is RejectReason.NONE:
-                    self.await_seen = True
+                if check_command(self.rx, n) is RejectReason.NONE:
+                    self._port, self._t_port_s = addr[1], t
+                    if refl == self.await_refl:
+                        self.await_seen = True
                 self.inj.push(bytes(self._rx_mv[:n]), t)
                 continue
             reason = check_command(self.rx, n)
             if reason is RejectReason.NONE:
+                self._port, self._t_port_s = addr[1], t
                 if refl == self.await_refl:
                     self.await_seen = True
                 handler(self.rx, t)
@@ -191,20 +201,23 @@ class KrcLink:
                 continue
             count += 1
             self.received += 1
-            if addr[0] != self.remote_ip:
-                self._reject(RejectReason.FOREIGN_SOURCE)
-                continue
             t = mono_minus_wall_s
             if ancdata:
                 sec, nsec = _TIMESPEC.unpack_from(ancdata[0][2], 0)
                 t += sec + 1e-9 * nsec
             else:  # no stamp (not Linux): the time of reading
                 t = time.monotonic()
+            if addr[0] != self.remote_ip or (addr[1] != self._port and self._port >= 0 and t - self._t_port_s < PORT_UNLOCK_S):
+                self._reject(RejectReason.FOREIGN_SOURCE)
+                continue
             if self.inj.active:
+                if check_command(self.rx, n) is RejectReason.NONE:
+                    self._port, self._t_port_s = addr[1], t
                 self.inj.push(bytes(self._rx_mv[:n]), t)
                 continue
             reason = check_command(self.rx, n)
             if reason is RejectReason.NONE:
+                self._port, self._t_port_s = addr[1], t
                 handler(self.rx, t)
             else:
                 self._reject(reason)

@@ -629,6 +629,7 @@ class SimServer:
                 "duplicate_answers": self.inbox.duplicates,
                 "stale_answers": self.inbox.stale,
                 "remote_restarts": self.inbox.restarts,
+                "seq_jumps_refused": self.inbox.jumps_refused,
             },
             "quality_cycles": self.quality_cycles,
             "state_cycles": self.state_cycles,

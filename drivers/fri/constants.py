@@ -96,7 +96,8 @@ STRATEGY_CMD_FLAGS: dict[ControlStrategy, CmdFlag] = {
 class RejectReason(IntEnum):
     """Why a received datagram was not used. ``NONE`` means it is valid.
 
-    The codec reports TRUNCATED .. NOT_FINITE; the driver adds FOREIGN_SOURCE and SOCKET_ERROR.
+    The codec reports TRUNCATED .. NOT_FINITE; the driver adds FOREIGN_SOURCE, SOCKET_ERROR, SEQ_JUMP and
+    IMPLAUSIBLE_JUMP.
     """
 
     NONE = 0
@@ -108,3 +109,5 @@ class RejectReason(IntEnum):
     NOT_FINITE = 6  # a float field is NaN or infinite
     FOREIGN_SOURCE = 7  # sent from an address other than the configured KRC
     SOCKET_ERROR = 8  # the receive call failed (e.g. an ICMP error reported by the OS)
+    SEQ_JUMP = 9  # sequence counter far ahead of the stream, not (yet) confirmed by its successor
+    IMPLAUSIBLE_JUMP = 10  # measured joint position moved faster than the robot can over the elapsed cycles

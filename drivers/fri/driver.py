@@ -98,6 +98,12 @@ class FriDriver(Driver):
         self._max_timeout_s = cfg.receive_timeout_s
         self._krc_port = cfg.krc_port
         self._resync_count = cfg.seq_resync_count
+        self._max_jump = cfg.max_seq_jump
+        self._suspect_seq = -1  # a far-ahead counter waiting for its successor (-1: none)
+        # implausible-jump check: |dq| / speed limit against the elapsed time (preallocated)
+        self._inv_speed = 1.0 / (np.asarray(cfg.max_joint_speed_rad_s, dtype=float) * cfg.plausible_speed_factor)
+        self._q_ref = np.zeros(7)  # measured position of the last accepted measurement
+        self._dq = np.zeros(7)
         # What we ask for: the strategy whose cmdFlags we set in MON, and the mailbox request.
         self._target = ControlStrategy[cfg.strategy.upper()]
         self._flags_strategy: ControlStrategy | None = None  # strategy of the cmdFlags being sent
@@ -168,6 +174,9 @@ class FriDriver(Driver):
         cfg = self.config
         try:
             self._krc_ip = socket.gethostbyname(cfg.krc_host)
+            self._krc_port = cfg.krc_port  # null: locks onto the first accepted measurement's port
+            # a new link: no sequence or position reference from an earlier one
+            self._cur, self._last_seq, self._suspect_seq, self._stale_streak = -1, None, -1, 0
         except (OSError, UnicodeError) as exc:
             raise ConfigureError(f"cannot resolve the KRC address krc_host={cfg.krc_host!r}", cause=str(exc)) from exc
         address = f"{cfg.local_host}:{cfg.local_port}"
@@ -393,10 +402,25 @@ class FriDriver(Driver):
                     return
                 stats.seq_resyncs += 1
                 resync = True
+            elif d > self._max_jump:
+                # far ahead: a stray or forged datagram taken as newest would make every real one
+                # look older. Taken only when the next datagram continues from it (a real jump)
+                prev, self._suspect_seq = self._suspect_seq, seq
+                if prev < 0 or not 0 < ((seq - prev) & _SEQ_MASK) <= 3:
+                    stats.on_reject(RejectReason.SEQ_JUMP)
+                    self._pass_rejected = True
+                    return
+                stats.seq_resyncs += 1
+                resync = True
             elif d > 1:
                 stats.seq_gaps += d - 1
                 stats.gap_events += 1
+            if not resync and self._cur >= 0 and self._implausible(view, seq, scalars):
+                stats.on_reject(RejectReason.IMPLAUSIBLE_JUMP)
+                self._pass_rejected = True
+                return
         self._stale_streak = 0
+        self._suspect_seq = -1
         cand = self._cand
         cand_is_new = cand >= 0  # a candidate of this pass is being replaced
         if cand >= 0:
@@ -413,6 +437,16 @@ class FriDriver(Driver):
         self._cand_scalars = scalars
         self._cand_recv_ns = time.monotonic_ns()
         self._pass_ref = seq
+
+    def _implausible(self, view: MeasurementView, seq: int, scalars: tuple) -> bool:
+        """The measured position moved faster than ``plausible_speed_factor`` x the datasheet
+        speed over the cycles since the last accepted measurement (plus 2 ms of slack)."""
+        cycles = (seq - self._last_seq) & _SEQ_MASK  # type: ignore[operator]
+        dq = self._dq
+        np.subtract(view.msr_jnt_pos, self._q_ref, out=dq)
+        np.abs(dq, out=dq)
+        np.multiply(dq, self._inv_speed, out=dq)  # [s] the fastest joint needs this long for its step
+        return float(dq.max()) > cycles * min(scalars[3], MAX_CYCLE_S) + 0.002
 
     def _accept(self, state: RobotState) -> ReadStatus:
         view = self._views[self._cur]
@@ -439,6 +473,9 @@ class FriDriver(Driver):
         self._last_t_s = scalars[0]
         self._last_recv_ns = t_ns
         self._reply_addr = self._cand_addr
+        if self._krc_port is None:  # lock onto the KRC's port: other ports are foreign from now on
+            self._krc_port = self._cand_addr[1]
+        self._q_ref[:] = view.msr_jnt_pos
         self._pending = True
         self._scalars = scalars
         previous, self._fri_state = self._fri_state, scalars[1]

@@ -17,7 +17,11 @@ class FriDriverConfig:
     local_host: str = param("0.0.0.0", doc="address to bind")
     local_port: int = param(49938, lo=0, hi=65535, doc="UDP port the KRC sends to (KUKA default 49938; 0: any free port, for tests)")
     krc_host: str = param("127.0.0.1", doc="accept measurements only from this address (name or IPv4)")
-    krc_port: int | None = param(None, lo=1, hi=65535, doc="also require this source port (null: any)")
+    krc_port: int | None = param(
+        None, lo=1, hi=65535,
+        doc="also require this source port (null: lock onto the port of the first valid measurement after configure; datagrams from "
+        "any other port are then foreign)",
+    )
     mailbox: Literal["fri_first_app", "stanford", "ros_kuka_lwr"] = param(
         "stanford", doc="KRL mailbox convention of the robot's KRL program (drivers.fri.mailbox)"
     )
@@ -52,6 +56,17 @@ class FriDriverConfig:
         20, lo=1, hi=10000,
         doc="after this many consecutive older-or-duplicate datagrams the driver takes the next valid one as the new sequence origin (KRC restarted)",
     )
+    max_seq_jump: int = param(
+        32, lo=2, hi=30000,
+        doc="a measurement whose sequence counter is more than this ahead of the stream is suspicious (a forged or stray datagram "
+        "would otherwise shadow the real ones as older): it is rejected unless the next datagram continues from it",
+    )
+    max_joint_speed_rad_s: tuple[float, ...] = param(
+        (1.920, 1.920, 2.234, 2.234, 3.560, 3.211, 3.211), lo=0.01, hi=100.0, unit="rad/s",
+        doc="datasheet joint speeds (LWR 4+: 110, 110, 128, 128, 204, 184, 184 deg/s); a measured position that moved faster "
+        "than plausible_speed_factor x these over the elapsed cycles is rejected as implausible",
+    )
+    plausible_speed_factor: float = param(2.0, lo=1.0, hi=100.0, doc="margin on max_joint_speed_rad_s before a measured step is implausible")
     stats_window: int = param(1000, lo=10, hi=100000, doc="datagrams in the sliding window of the period/jitter statistics")
 
     def check(self) -> None:
@@ -59,6 +74,10 @@ class FriDriverConfig:
             raise FieldValueError(
                 "krc_port", self.krc_port, f"a port other than local_port ({self.local_port})",
                 "the KRC must send from a different port than the one the remote binds",
+            )
+        if len(self.max_joint_speed_rad_s) != 7:
+            raise FieldValueError(
+                "max_joint_speed_rad_s", self.max_joint_speed_rad_s, "7 joint speeds [rad/s] (FRI 1 carries 7 joints)", "wrong length"
             )
 
 

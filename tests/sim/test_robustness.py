@@ -92,3 +92,37 @@ def test_absurd_and_beyond_limit_commands_are_clamped_and_the_arm_stays_within_l
     assert s["limits"]["min_hard_stop_margin_rad"] > 0.0
     assert error_bits and warning_bits  # the stopping drive's error bit, the saturated drives' warnings
     assert s["errors"] == []
+
+
+def _forged_answer(r, seq: int, refl: int) -> bytes:
+    c = CommandView(bytearray(COMMAND_SIZE))
+    c.set_header(seq, refl)
+    c.cmd_flags = JI_FLAGS
+    c.jnt_pos[:] = r.msr.cmd_jnt_pos + r.msr.cmd_jnt_pos_fri_offset
+    c.add_jnt_trq[:] = 50.0  # would push every joint
+    return c.tobytes()
+
+
+def test_an_answer_from_another_port_is_foreign_and_a_far_ahead_counter_does_not_shadow_the_remote():
+    import socket
+
+    intruder = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    intruder.bind(("127.0.0.1", 0))
+    try:
+        with RawSimThread(mailbox="stanford", initial_strategy="joint_impedance") as sim:
+            r = sim.remote
+            zeros = np.zeros(7)
+            for k in range(300):
+                m = r.recv()
+                if k == 100:  # from another port of the remote's host, 50 ahead of the remote
+                    intruder.sendto(_forged_answer(r, r.seq + 50, m.send_seq_count), r.krc_addr)
+                if k == 200:  # from the remote's own port, 50 ahead: a single stray datagram
+                    r.send_raw(_forged_answer(r, r.seq + 50, m.send_seq_count))
+                r.answer(JI_FLAGS, {15: 30, 16: 10}, jnt_stiffness=np.full(7, 500.0), jnt_damping=np.full(7, 0.7), add_jnt_trq=zeros)
+        link = sim.summary["link"]
+        assert link["rejected"]["FOREIGN_SOURCE"] == 1
+        assert link["seq_jumps_refused"] == 1
+        assert link["stale_answers"] == 0  # no real answer was dropped as older than a forged one
+        assert sim.summary["errors"] == []
+    finally:
+        intruder.close()
