@@ -45,7 +45,8 @@ class RuntimeBus:
         keys = BusKeys.for_robot(robot, cfg.key_prefix)
         s = session if session is not None else open_session(cfg, "runtime")
         tel = BusTelemetry(s, keys, cfg, model=model, ee_frame=ee_frame, link_stats=link_stats)
-        inbox = BusInbox(s, keys, telemetry=tel, on_goal=on_goal, on_mode=on_mode, max_per_poll=cfg.inbox_max_per_poll)
+        inbox = BusInbox(s, keys, telemetry=tel, on_goal=on_goal, on_mode=on_mode, max_per_poll=cfg.inbox_max_per_poll,
+                         max_pending=cfg.max_pending_goals)
         return cls(s, keys, tel, inbox)
 
     def attach(self, loop: "ControlLoop") -> None:

@@ -37,6 +37,9 @@ class BusConfig:
     status_period_s: float = param(0.5, lo=0.01, hi=60.0, unit="s", doc="watchdog status and link statistics are republished this often (and at every change)")
     event_queue_size: int = param(4096, lo=16, hi=1_000_000, doc="events waiting for the reliable publisher thread (oldest dropped when full)")
     inbox_max_per_poll: int = param(4, lo=1, hi=1000, doc="operator requests taken per cycle per topic (e-stops: all of them)")
+    max_pending_goals: int = param(
+        8, lo=1, hi=10000, doc="goals (and mode requests) waiting to be served; more are refused with an ack, never dropped silently",
+    )
 
     def check(self) -> None:
         for name in ("connect", "listen"):

@@ -83,9 +83,12 @@ def test_only_the_authorised_peer_can_estop_or_send_goals(acl):
         op_col = Collector(op, f"hlrobot/{ROBOT}/state")
         op_col.wait_for(lambda k, p: True, 10.0)
         op.put(f"hlrobot/{ROBOT}/cmd/goal", encode("goal", {"task": "reach", "id": "op"}))
+        wait_until(lambda: len(loop.inbox.goals) == 1, 10.0)
+        assert loop.inbox.goals[0].payload["id"] == "op"
         op.put(f"hlrobot/{ROBOT}/cmd/estop", encode("estop", {"source": "operator"}))
-        wait_until(lambda: loop.watchdog.tripped and len(loop.inbox.goals) == 1, 10.0)
-        assert loop.watchdog.trip_reason is TripReason.ESTOP and loop.inbox.goals[0].payload["id"] == "op"
+        wait_until(lambda: loop.watchdog.tripped, 10.0)
+        assert loop.watchdog.trip_reason is TripReason.ESTOP
+        wait_until(lambda: not loop.inbox.goals, 10.0)  # the queued goal is dropped by the e-stop
         assert [r.payload.get("source") for r in loop.inbox.history if r.kind == "estop"] == ["operator"]
         for s in (mon, anon, op):
             s.close()
