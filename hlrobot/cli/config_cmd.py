@@ -19,10 +19,32 @@ def register(sub: argparse._SubParsersAction) -> None:
 def _check(args: argparse.Namespace) -> int:
     from hlrobot.config import load_app_config
 
+    import sys
+
     cfg = load_app_config(args.path)
+    try:
+        _check_referenced_files(cfg)
+    except ValueError as exc:  # BusConfigError and a bad basis name the file
+        print(f"hlrobot config: configuration error: {args.path}: {exc}", file=sys.stderr)
+        return 2
     print(f"{args.path}: ok (robot {cfg.robot.name}, controller {cfg.controller.kind}, driver {cfg.driver.kind}"
           f"{', simulator ' + cfg.driver.simulator.timing if cfg.driver.simulator else ''})")
     return 0
+
+
+def _check_referenced_files(cfg) -> None:
+    """Files the config names are loaded now, so a bad one fails here and not at start-up."""
+    if cfg.bus.zenoh_config is not None:
+        from hlrobot.bus.session import load_json5
+
+        load_json5(cfg.bus.zenoh_config)  # BusConfigError names the file and what is wrong
+    if cfg.planner.basis is not None:
+        from hlrobot.planning.basis_io import load_basis
+
+        try:
+            load_basis(cfg.planner.basis)
+        except (OSError, ValueError, KeyError) as exc:
+            raise ValueError(f"planner.basis: {cfg.planner.basis}: not an fPC basis file: {exc}") from None
 
 
 def _show(args: argparse.Namespace) -> int:

@@ -33,6 +33,21 @@ class AppConfig:
     runtime: RuntimeConfig = param(RuntimeConfig())
     source: Path | None = param(None, doc="set by the loader: the file this config came from")
 
+    def check(self) -> None:
+        import warnings
+
+        from hlrobot.config.errors import FieldValueError
+        from hlrobot.config.safety import BeyondDatasheetWarning, beyond_datasheet
+
+        for key, value, allowed in beyond_datasheet(self.safety, self.robot.model):
+            if not self.safety.allow_beyond_datasheet:
+                raise FieldValueError(
+                    f"safety.{key}", value, f"{allowed}, or set safety.allow_beyond_datasheet: true",
+                    f"beyond the {self.robot.model} datasheet",
+                )
+            warnings.warn(f"safety.{key} = {value:g} is beyond the {self.robot.model} datasheet ({allowed}); "
+                          "accepted because safety.allow_beyond_datasheet is true", BeyondDatasheetWarning, stacklevel=2)
+
 
 def load_app_config(path: Path | str) -> AppConfig:
     """Load ``path`` (a configs/*.yaml) into a validated :class:`AppConfig`."""

@@ -7,9 +7,10 @@ x y z rx ry rz (world axes); damping [N s/m ..., N m s/rad ...]; joint gains [Nm
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Literal
+from typing import ClassVar, Literal
 
 from hlrobot.config.common import Vec3, Vec6, Vec7
+from hlrobot.config.errors import FieldValueError
 from hlrobot.config.fields import param
 
 
@@ -31,10 +32,25 @@ class CartesianElbowConfig:
         "compiled", doc="compiled: the law's algebra in C after one Pinocchio pass (~20 us a cycle); python: its numpy definition (~60 us)"
     )
 
+    #: stiffness bounds: the KRC's own Cartesian impedance range (5000 N/m, 300 Nm/rad), beyond which
+    #: a 1 kHz torque loop on this arm is no longer stable
+    MAX_TRANSLATIONAL_N_M: ClassVar[float] = 5000.0
+    MAX_ROTATIONAL_NM_RAD: ClassVar[float] = 300.0
+
+    def check(self) -> None:
+        for k, v in enumerate(self.ee_stiffness):
+            hi = self.MAX_TRANSLATIONAL_N_M if k < 3 else self.MAX_ROTATIONAL_NM_RAD
+            if v > hi:
+                raise FieldValueError(f"ee_stiffness[{k}]", v, f"0 .. {hi:g} {'N/m' if k < 3 else 'Nm/rad'}", "stiffness too high")
+        for k, v in enumerate(self.elbow_stiffness):
+            if v > self.MAX_TRANSLATIONAL_N_M:
+                raise FieldValueError(f"elbow_stiffness[{k}]", v, f"0 .. {self.MAX_TRANSLATIONAL_N_M:g} N/m", "stiffness too high")
+
 
 @dataclass(frozen=True, kw_only=True)
 class JointImpedanceConfig:
-    stiffness: Vec7 = param((200.0, 200.0, 150.0, 150.0, 80.0, 30.0, 30.0), lo=0.0, unit="Nm/rad")
+    stiffness: Vec7 = param((200.0, 200.0, 150.0, 150.0, 80.0, 30.0, 30.0), lo=0.0, hi=5000.0, unit="Nm/rad",
+                            doc="at most the KRC's joint impedance range (5000 Nm/rad)")
     damping: Vec7 = param((20.0, 20.0, 15.0, 15.0, 8.0, 3.0, 3.0), lo=0.0, unit="Nms/rad")
     feedforward: bool = True
 

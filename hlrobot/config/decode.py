@@ -139,6 +139,8 @@ def _decode(tp: Any, value: Any, meta: dict[str, Any], ctx: _Ctx) -> Any:
         p = Path(value).expanduser()
         if not p.is_absolute() and ctx.file is not None:
             p = ctx.file.parent / p
+        if not p.is_file():  # every Path in a config is a file it reads: refuse a missing one now, not at use
+            raise ctx.fail(value, "an existing file (relative paths from the config file's folder)", f"file not found: {p}")
         return p
     if origin in (list, tuple):
         return _decode_sequence(tp, value, meta, ctx)

@@ -36,6 +36,32 @@ LWR4_CONSERVATIVE = {
 }
 
 
+#: the datasheet limits of each robot model (robot.model): a safety section beyond them is refused
+DATASHEETS = {"kuka_lwr4plus": LWR4_DATASHEET}
+
+
+class BeyondDatasheetWarning(UserWarning):
+    """A safety limit beyond the robot's datasheet, accepted because ``allow_beyond_datasheet`` is set."""
+
+
+def beyond_datasheet(safety: "SafetyConfig", model: str) -> list[tuple[str, float, str]]:
+    """``(key, value, allowed)`` of every limit in ``safety`` beyond ``model``'s datasheet."""
+    ds = DATASHEETS.get(model)
+    if ds is None:
+        return []
+    out = []
+    for k in range(7):
+        if safety.q_min_rad[k] < ds["q_min_rad"][k] - 1e-9:
+            out.append((f"q_min_rad[{k}]", safety.q_min_rad[k], f">= {ds['q_min_rad'][k]:.4f} rad (datasheet)"))
+        if safety.q_max_rad[k] > ds["q_max_rad"][k] + 1e-9:
+            out.append((f"q_max_rad[{k}]", safety.q_max_rad[k], f"<= {ds['q_max_rad'][k]:.4f} rad (datasheet)"))
+        if safety.qd_max_rad_s[k] > ds["qd_max_rad_s"][k] + 1e-9:
+            out.append((f"qd_max_rad_s[{k}]", safety.qd_max_rad_s[k], f"<= {ds['qd_max_rad_s'][k]:.4f} rad/s (datasheet)"))
+        if safety.tau_max_nm[k] > ds["tau_max_nm"][k] + 1e-9:
+            out.append((f"tau_max_nm[{k}]", safety.tau_max_nm[k], f"<= {ds['tau_max_nm'][k]:g} Nm (datasheet)"))
+    return out
+
+
 @dataclass(frozen=True, kw_only=True)
 class SafetyConfig:
     PRESETS: ClassVar[dict] = {"lwr4_datasheet": LWR4_DATASHEET, "lwr4_conservative": LWR4_CONSERVATIVE}
@@ -61,6 +87,10 @@ class SafetyConfig:
     event_repeat_s: float = param(1.0, lo=0.001, hi=3600.0, unit="s",
                                   doc="a violation that persists is reported again this often (every cycle it is counted)")
     max_events: int = param(1024, lo=16, hi=1_000_000, doc="events kept until the bus drains them (oldest dropped)")
+    allow_beyond_datasheet: bool = param(
+        False, doc="accept limits beyond the configured robot's datasheet (positions, speeds, torques), with a warning; "
+        "off: such a config is refused",
+    )
 
     def check(self) -> None:
         for k in range(7):
