@@ -14,6 +14,7 @@ commands, link, watchdog and safety events are published, ``cmd/estop`` etc. are
 from __future__ import annotations
 
 import dataclasses
+import signal
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Any, Iterator
@@ -163,19 +164,54 @@ def robot_session(
         if activate:
             rt.loop.activate(cfg.driver.fri.activate_timeout_s)
         yield session
+    except BaseException as exc:
+        body_error = exc
+        raise
+    else:
+        body_error = None
     finally:
+        _teardown(session, rt, setup, sim, worker, runtime_bus, locals().get("body_error"))
+
+
+def _teardown(session: Session, rt: Any, setup: Any, sim: Any, worker: Any, runtime_bus: Any, body_error: BaseException | None) -> None:
+    """Stop everything in order, each step even when an earlier one failed; then raise one error
+    (a lost emulator first: it explains the others), the rest attached as notes, never a chain."""
+    sim_lost = sim is not None and not sim.alive  # before the handshake, which would only time out
+    t_last_s = rt.loop.state.t_s
+    errors: list[BaseException] = []
+    steps: list = [] if sim_lost else [rt.shutdown]
+    if sim_lost:
+        steps.append(rt.loop.close)
+    steps.append(lambda: setup.__exit__(None, None, None))
+    if sim is not None:
+        steps.append(lambda: setattr(session, "sim_summary", sim.stop()))
+    if worker is not None:
+        steps.append(worker.close)
+    if runtime_bus is not None:
+        steps.append(runtime_bus.close)
+    for step in steps:
         try:
-            rt.shutdown()
-        finally:
-            setup.__exit__(None, None, None)
-            try:
-                if sim is not None:
-                    session.sim_summary = sim.stop()
-            finally:
-                if worker is not None:
-                    worker.close()
-                if runtime_bus is not None:
-                    runtime_bus.close()
+            step()
+        except Exception as exc:  # each step runs; the errors are reported together below
+            errors.append(exc)
+    if sim_lost:
+        from sim_server.errors import SimProcessError
+
+        rc = sim.proc.returncode
+        how = f"killed by {signal.Signals(-rc).name}" if rc is not None and rc < 0 else f"exit status {rc}"
+        then = "" if body_error is None or isinstance(body_error, GeneratorExit) else f"; the run ended with: {str(body_error)[:200]}"
+        errors.insert(0, SimProcessError(f"lost the emulator: it exited ({how}) while the runtime ran; last measurement at robot time "
+                                         f"{t_last_s:.3f} s; the runtime stopped without the MON handshake{then}"))
+        errors = [errors[0]] + [e for e in errors[1:] if not isinstance(e, SimProcessError)]
+    if not errors:
+        return
+    first = errors[0]
+    for e in errors[1:]:
+        first.add_note(f"also while stopping: {type(e).__name__}: {e}")
+    if body_error is not None and not isinstance(body_error, (KeyboardInterrupt, SystemExit)) and not sim_lost:
+        body_error.add_note(f"while stopping: {type(first).__name__}: {first}")
+        return  # the body's error propagates
+    raise first from None
 
 
 def with_simulator_timing(cfg: AppConfig, timing: str | None) -> AppConfig:

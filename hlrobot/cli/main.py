@@ -76,7 +76,7 @@ def main(argv: list[str] | None = None) -> int:
 def _is_operational(exc: BaseException) -> bool:
     """Failures of the robot or its link (typed by cause), reported without a traceback."""
     types = []
-    for module, name in (("hlrobot.driver.errors", "DriverError"), ("hlrobot.app.execute", "ExecutionError")):
+    for module, name in (("hlrobot.driver.errors", "DriverError"), ("hlrobot.app.execute", "ExecutionError"), ("sim_server.errors", "SimError")):
         mod = sys.modules.get(module)  # not imported: cannot have been raised
         if mod is not None:
             types.append(getattr(mod, name))

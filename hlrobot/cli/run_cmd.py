@@ -63,9 +63,15 @@ def _run(args: argparse.Namespace) -> int:
         except ExecutionError as exc:
             print(f"hlrobot run: {exc}", file=sys.stderr)
             return 1
+        if not res.ok:  # said now: stopping may fail too (a lost emulator) and must not hide why the motion ended
+            print(f"hlrobot run: motion {res.motion.status.value}: {res.motion.reason}", file=sys.stderr, flush=True)
         timing = s.loop.timing.summary()
         link = s.runtime.driver.link_stats()
-    metrics = res.motion.metrics()
+    try:
+        metrics = res.motion.metrics()
+    except ValueError as exc:  # aborted before it recorded enough cycles: the reason was printed above
+        print(f"hlrobot run: no metrics: {exc}", file=sys.stderr)
+        return 1
     out = {"status": res.motion.status.value, "reason": res.motion.reason, "metrics": metrics.to_dict(), "timing": timing, "plan": info,
            "motion_digest": res.motion.recorder.digest(),
            "link": {k: link.get(k) for k in ("accepted", "answered", "seq_gaps", "rejects_total", "krc")}, "simulator": s.sim_summary}

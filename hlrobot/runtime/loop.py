@@ -235,9 +235,11 @@ class ControlLoop:
             if status is ReadStatus.TIMEOUT and self.robot_clock_waits and self.commanding:
                 self.watchdog.trip(TripReason.STALL, f"no measurement for {self.read_timeout_s:g} s: the robot's side stalled "
                                    "(its clock waits for answers, so this is not a lost cycle)", self.read_timeout_s, self.read_timeout_s)
-            if not self.watchdog.check(status, state, self.commanding) and self.motion is not None:
-                # nothing to answer, but a motion cannot go on without measurements: end it now,
-                # so run(until_motion_done=True) returns even when the robot went silent
+            if not self.watchdog.check(status, state, self.commanding) and (self.motion is not None or self._pending_motion is not None):
+                # nothing to answer, but a motion cannot go on (or start) without measurements: end
+                # it now, so run(until_motion_done=True) returns even when the robot went silent
+                if self.motion is None:
+                    self.motion, self._pending_motion = self._pending_motion, None
                 self._finish_motion(MotionStatus.ABORTED, "watchdog: " + self.watchdog.trip_reason.value)
             return status
         t0 = self._clock_ns()

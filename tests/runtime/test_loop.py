@@ -204,6 +204,17 @@ def test_a_silent_robot_ends_the_running_motion_so_run_returns(arm):
     assert motion.status is MotionStatus.ABORTED and "missed_cycles" in motion.reason
 
 
+def test_a_motion_started_after_the_robot_went_silent_is_aborted_and_run_returns(arm):
+    drv = MockDriver(Q0, model=lwr4_model("industrial"))
+    loop, _ = _loop(arm, JointImpedance(arm, [300.0] * 7, [30.0] * 7), driver=drv)
+    loop.run(max_cycles=1)
+    drv.fail_next_reads = 10**9  # the robot stops sending before the motion is started
+    tr = minimum_jerk_task_trajectory(arm.fk(drv.q, "flange"), [0.0, 0.0, 0.05], [0.0, 0.0, 0.0], 1.0)
+    motion = loop.start_motion(ReferencePlayer(tr))
+    loop.run(until_motion_done=True)  # returned: the motion could never start
+    assert motion.status is MotionStatus.ABORTED and "missed_cycles" in motion.reason and motion.recorder.n == 0
+
+
 def test_a_motion_the_robot_cannot_follow_is_aborted_and_the_arm_holds(arm):
     drv = MockDriver(Q0, model=lwr4_model("industrial"))
     ctrl = ZeroTorque()  # never tracks: the EE stays where it is
