@@ -1,13 +1,15 @@
 """`hlrobot serve`: a runtime that stays on the bus and runs goals as they come.
 
 It activates, holds, and polls ``cmd/*`` every cycle (never blocking): ``cmd/estop`` and
-``cmd/rearm`` act inside the loop; ``cmd/goal`` and ``cmd/mode`` are queued by the inbox and
+``cmd/rearm`` and ``cmd/mode`` act inside the loop; ``cmd/goal`` is queued by the inbox and
 served here between motions. A goal is ``{"task": "T1", "obstacles": "paper"}`` (a task of the
 tasks file) or ``{"start": [7 rad], "goal": [7 rad], "duration_s": 3.0, "obstacles": "none"}``
 (human-arm postures in the model's joint convention). Each goal is planned while the loop keeps
 answering the robot, published on ``plan``, executed (approach + motion) and its metrics
 published on ``metrics``; failures are published on ``goal/result`` with the reason.
-Modes: ``hold`` (stop the current motion, refuse goals), ``ready`` (accept goals again).
+Modes: ``hold`` (stop the current motion, refuse goals), ``ready`` (accept goals again). A mode
+request is acted on inside the loop, the cycle it is polled: ``hold`` aborts a running or queued
+motion at once (the arm holds from the next cycle) and is answered on ``ack``.
 """
 
 from __future__ import annotations
@@ -56,32 +58,43 @@ def serve(cfg: AppConfig, *, with_sim: bool = False, say: Callable[[str], None] 
         for sig in (signal.SIGINT, signal.SIGTERM):
             signal.signal(sig, lambda *_: stop.set())
     served: list[dict] = []
-    mode = "ready"
+    state = {"mode": "ready"}
+
+    def on_mode(payload: dict, loop: Any) -> tuple[bool, str]:
+        """Runs inside the loop's cycle (the inbox's poll): no waiting, no planning."""
+        m = payload["mode"]
+        if m not in MODES:
+            return False, f"unknown mode {m!r}; valid: {', '.join(MODES)}"
+        state["mode"] = m
+        tel.publish("goal/result", "mode", {"mode": m, "requested": m, "ok": True, "detail": ""})
+        if m == "hold":
+            aborted = loop.block_motions("operator hold (cmd/mode hold)")
+            return True, "hold: motion aborted, the arm holds; goals refused until 'ready'" if aborted else "hold: the arm holds; goals refused until 'ready'"
+        loop.release_motions()
+        return True, "ready: goals accepted"
+
     with robot_session(cfg, with_sim=with_sim, bus=True) as s:
         if s.bus is None:
             raise ValueError(f"{cfg.source}: hlrobot serve needs the bus (bus.enabled: true)")
         loop, inbox, tel = s.loop, s.bus.inbox, s.bus.telemetry
+        inbox.on_mode = on_mode
         say(f"hlrobot serve: robot '{cfg.robot.name}' in command mode; goals on {s.bus.keys.key('cmd/goal')}")
         tel.publish("goal/result", "serve", {"state": "ready"})
         while not stop.is_set() and (max_goals is None or len(served) < max_goals):
-            loop.run(stop=lambda: stop.is_set() or bool(inbox.goals) or bool(inbox.modes))
-            while inbox.modes:
-                m = inbox.modes.popleft().payload.get("mode")
-                if m in MODES:
-                    mode = m
-                tel.publish("goal/result", "mode", {"mode": mode, "requested": m, "ok": m in MODES,
-                                                     "detail": "" if m in MODES else f"unknown mode; valid: {', '.join(MODES)}"})
+            loop.run(stop=lambda: stop.is_set() or bool(inbox.goals))
             if not inbox.goals or stop.is_set():
                 continue
             req = inbox.goals.popleft()
             result: dict[str, Any] = {"request": req.payload, "ok": False}
             try:
-                if mode != "ready":
-                    raise ValueError(f"mode is {mode!r}: goals are refused until a 'ready' mode request")
+                if state["mode"] != "ready":
+                    raise ValueError(f"mode is {state['mode']!r}: goals are refused until a 'ready' mode request")
                 task, scene, name = goal_task(req.payload)
                 say(f"goal {name}: planning (scene {scene})")
                 trajectory, summary = s.run_job("hlrobot.app.jobs:plan_references", cfg, task, scene, name)
                 tel.publish_plan(name, summary, _plan_samples(trajectory))
+                if state["mode"] != "ready":
+                    raise ValueError(f"mode changed to {state['mode']!r} while planning: the goal is not executed")
                 res = s.execute(trajectory, name=name)
                 metrics = res.motion.metrics()
                 tel.publish_metrics(name, metrics)

@@ -166,6 +166,7 @@ class ControlLoop:
         self.commanding = False  # True between activate and deactivate, while not tripped
         self.holding = True
         self.parked = False  # after an aborted motion: hold (hold controller) until the next motion
+        self.motion_block = ""  # non-empty: an operator hold; new motions end at once, aborted with this reason
         self.motion: Motion | None = None
         self.finished: list[Motion] = []
         self._pending_controller: Controller | None = None
@@ -212,8 +213,33 @@ class ControlLoop:
         cycle_s = self.state.cycle_s if self.state.cycle_s > 0 else 0.001
         capacity = int((player.duration_s + settle_s) / cycle_s) + 64
         m = Motion(player, ctrl, MotionRecorder(self.model, capacity, self.ee_frame), float(settle_s), name)
+        if self.motion_block:  # an operator hold: the motion never starts
+            m.status, m.reason = MotionStatus.ABORTED, self.motion_block
+            self.finished.append(m)
+            return m
         self._pending_motion = m
         return m
+
+    def block_motions(self, reason: str) -> bool:
+        """An operator hold: abort the running (or queued) motion now and refuse new ones (they end
+        at once, aborted with ``reason``) until :meth:`release_motions`. Returns whether a motion was aborted."""
+        self.motion_block = reason or "motions blocked"
+        return self.abort_motion(self.motion_block)
+
+    def release_motions(self) -> None:
+        self.motion_block = ""
+
+    def abort_motion(self, reason: str) -> bool:
+        """End the running (or queued) motion now, as aborted with ``reason``; from the next cycle
+        the arm holds where it is. Returns whether there was a motion to abort."""
+        if self.motion is None and self._pending_motion is None:
+            return False
+        if self.motion is None:
+            self.motion, self._pending_motion = self._pending_motion, None
+        else:
+            self._pending_motion = None
+        self._finish_motion(MotionStatus.ABORTED, reason)
+        return True
 
     def estop(self) -> None:
         """Latch a safe hold now (the watchdog's ESTOP trip); commanding needs :meth:`rearm`."""
@@ -263,6 +289,8 @@ class ControlLoop:
             else:
                 if not active:
                     self._enter_hold(state, "watchdog: " + self.watchdog.trip_reason.value if not ok else "not commanding")
+                elif not self.holding:  # parked by an aborted motion: hold from where the arm is now
+                    self._enter_hold(state, "parked")
                 self.hold.update(state, ref, state.cycle_s, cmd)
             if self.safety.filter(state, cmd) is SafetyAction.HOLD:
                 self._enter_hold(state, self._safety_hold_reason())

@@ -70,3 +70,38 @@ def test_a_goal_from_another_session_is_planned_executed_and_reported():
         tool.close()
     assert not server.is_alive()
     assert [g["ok"] for g in out["goals"]] == [False, True]
+
+
+def test_a_hold_request_stops_the_running_motion_at_once_and_refuses_goals_until_ready():
+    port = _free_port()
+    bus = BusConfig(listen=[f"tcp/127.0.0.1:{port}"])
+    cfg = dataclasses.replace(sim_test_config("lockstep"), bus=bus)
+    stop = threading.Event()
+    out: dict = {}
+    server = threading.Thread(target=lambda: out.update(serve(cfg, with_sim=True, stop=stop, max_goals=None, say=lambda _: None)), daemon=True)
+    server.start()
+    tool = tool_session(dataclasses.replace(bus, listen=[], connect=[f"tcp/127.0.0.1:{port}"]))
+    try:
+        results = Collector(tool, "hlrobot/lwr/goal/result")
+        acks = Collector(tool, "hlrobot/lwr/ack")
+        plans = Collector(tool, "hlrobot/lwr/plan")
+        Collector(tool, "hlrobot/lwr/heartbeat").wait_for(lambda k, b: True, timeout_s=60.0)
+        # the hold is sent once the plan is out: the goal is then approaching or moving (seconds of robot time)
+        tool.put("hlrobot/lwr/cmd/goal", encode("goal", {"task": "T2", "id": "slow"}))
+        plans.wait_for(lambda k, b: True, timeout_s=120.0)
+        tool.put("hlrobot/lwr/cmd/mode", encode("mode", {"mode": "hold", "id": "h"}))
+        ack = acks.wait_for(lambda k, b: b.get("id") == "h", timeout_s=30.0)[1]
+        assert ack["ok"] and "the arm holds" in ack["detail"], ack  # the motion, or the one about to start, is aborted
+        done = results.wait_for(lambda k, b: b.get("request", {}).get("id") == "slow", timeout_s=60.0)[1]
+        assert not done["ok"] and "hold" in done["detail"], done
+        tool.put("hlrobot/lwr/cmd/goal", encode("goal", {"task": "T2", "id": "while-held"}))
+        held = results.wait_for(lambda k, b: b.get("request", {}).get("id") == "while-held", timeout_s=30.0)[1]
+        assert not held["ok"] and "refused until a 'ready'" in held["detail"]
+        bad = encode("mode", {"mode": "sleep", "id": "bad"})
+        tool.put("hlrobot/lwr/cmd/mode", bad)
+        assert "valid: hold, ready" in acks.wait_for(lambda k, b: b.get("id") == "bad", timeout_s=30.0)[1]["detail"]
+    finally:
+        stop.set()
+        server.join(60.0)
+        tool.close()
+    assert not server.is_alive()
