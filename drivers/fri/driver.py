@@ -110,6 +110,7 @@ class FriDriver(Driver):
         self._flags_strategy: ControlStrategy | None = None  # strategy of the cmdFlags being sent
         self._request = MailboxRequest.IDLE
         self._sent_request = MailboxRequest.IDLE  # the request in the last answer actually sent
+        self.fallbacks = 0  # CMD -> MON transitions the remote did not ask for
         # Receive side.
         self._views = [MeasurementView(bytearray(MEASUREMENT_RX_CAPACITY)) for _ in range(3)]
         self._cur = -1  # index of the last accepted measurement (-1: none yet)
@@ -481,6 +482,12 @@ class FriDriver(Driver):
         self._scalars = scalars
         previous, self._fri_state = self._fri_state, scalars[1]
         if previous >= 0 and previous != scalars[1]:
+            if previous == _CMD and self._request is MailboxRequest.START:
+                # the KRC left command mode by itself (a quality drop, a limit): stop asking for it,
+                # so a KRL program that starts on a level does not re-enter CMD without an explicit
+                # activate() (a new motion, a re-arm); counted as a fallback
+                self._request = MailboxRequest.IDLE
+                self.fallbacks += 1
             return ReadStatus.STATE_CHANGED
         return ReadStatus.OK
 

@@ -152,8 +152,9 @@ class KrlThread:
     wants good quality for a while). ``grant_start=False`` models a KRL program that never starts.
     """
 
-    def __init__(self, krc: FakeKrc, convention: str, *, start_after: int = 20, grant_start: bool = True) -> None:
+    def __init__(self, krc: FakeKrc, convention: str, *, start_after: int = 20, grant_start: bool = True, level_triggered: bool = False) -> None:
         self.krc = krc
+        self.level_triggered = level_triggered  # a KRL program that starts whenever it reads the start code (no edge)
         self.convention = convention
         self.start_after = start_after
         self.grant_start = grant_start
@@ -163,6 +164,7 @@ class KrlThread:
         # only after the remote wrote something else for a cycle.
         self.armed = True
         self.ignored_starts = 0
+        self._fallback_pending = False
         self._good = 0
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, daemon=True)
@@ -186,6 +188,10 @@ class KrlThread:
                 time.sleep(delay)
             else:
                 next_t = time.monotonic()
+            if self._fallback_pending:
+                self._fallback_pending = False
+                krc.state = FriState.MON
+                self.armed = self.level_triggered
             krc.send()
             ans = krc.recv_answer(0.05)
             if ans is None:
@@ -227,9 +233,9 @@ class KrlThread:
             self._fri_stop()
 
     def fallback(self) -> None:
-        """The KRC leaves CMD on its own (quality, limits): a new handshake is needed."""
-        self.krc.state = FriState.MON
-        self.armed = False
+        """The KRC leaves CMD on its own (quality, limits) at the next cycle's start, as the real one
+        does between two measurements: a new handshake is needed."""
+        self._fallback_pending = True
 
     def _start_requested(self, value: int, start: int) -> bool:
         if value != start:

@@ -470,6 +470,32 @@ def test_reactivation_after_a_krc_fallback_rearms_the_start_request() -> None:
         krc.close()
 
 
+def test_after_a_krc_fallback_the_driver_stops_asking_for_command_mode_until_activate() -> None:
+    # a KRL program that starts on the level of the start code (no edge): a driver that kept
+    # writing "start" would be put back into CMD by it, without anyone asking
+    d = make_driver(mailbox="stanford")
+    krc = FakeKrc(remote_port=d.local_address[1])
+    state = RobotState()
+    try:
+        with KrlThread(krc, "stanford", start_after=5, level_triggered=True) as krl:
+            d.activate(CommandMode.JOINT_IMPEDANCE, timeout_s=5.0)
+            krl.fallback()
+            modes = []
+            for _ in range(300):
+                if d.read(state, 1.0) is not ReadStatus.TIMEOUT:
+                    d.write(Command())
+                    modes.append(state.mode.name)
+            assert modes[-1] == "MONITOR" and "COMMAND" not in modes[modes.index("MONITOR"):]
+            assert d.fallbacks == 1 and krc.state is FriState.MON
+            d.deactivate(timeout_s=1.0)
+            d.activate(CommandMode.JOINT_IMPEDANCE, timeout_s=5.0)  # the explicit request
+            assert krc.state is FriState.CMD
+            d.deactivate(timeout_s=5.0)
+    finally:
+        d.close()
+        krc.close()
+
+
 def test_cartesian_strategy_mirrors_the_cartesian_command_and_holds_with_cartesian_gains() -> None:
     d = make_driver(strategy="cartesian_impedance", hold_cart_stiffness_n_m=1500.0, hold_cart_stiffness_nm_rad=150.0)
     krc = FakeKrc(remote_port=d.local_address[1], control=ControlStrategy.CARTESIAN_IMPEDANCE)
