@@ -208,7 +208,9 @@ def _teardown(session: Session, rt: Any, setup: Any, sim: Any, worker: Any, runt
     first = errors[0]
     for e in errors[1:]:
         first.add_note(f"also while stopping: {type(e).__name__}: {e}")
-    if body_error is not None and not isinstance(body_error, (KeyboardInterrupt, SystemExit)) and not sim_lost:
+    if isinstance(body_error, (KeyboardInterrupt, SystemExit)):
+        return  # interrupted: the emulator got the same signal and ended; the interrupt propagates
+    if body_error is not None and not sim_lost:
         body_error.add_note(f"while stopping: {type(first).__name__}: {first}")
         return  # the body's error propagates
     raise first from None
