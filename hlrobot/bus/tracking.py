@@ -40,7 +40,7 @@ class TrackingSeries:
         if not cycles:
             raise TrackingDataError(
                 f"{rec.path}: no cycle has both an 'ee' sample and a Cartesian 'reference' sample "
-                f"({len(ee)} ee, {len(ref)} reference samples); record both topics, e.g. `hlrobot record '*' --out FILE`"
+                f"({len(ee)} ee, {len(ref)} reference samples); record both topics, e.g. `hlrobot record --out FILE`"
             )
         t = np.array([ee[c]["t_s"] for c in cycles], dtype=float)
         return cls(

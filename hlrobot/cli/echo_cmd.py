@@ -18,7 +18,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     from hlrobot.bus.tool_args import add_bus_arguments
 
     p = sub.add_parser("echo", help="print the samples of a key expression on the bus (pretty JSON, rate per key)")
-    p.add_argument("keyexpr", metavar="KEYEXPR", help="e.g. state, safety/event, '*', 'hlrobot/lwr/**'")
+    p.add_argument("keyexpr", metavar="KEYEXPR", help="e.g. state, safety/event, '**' (everything of the robot; '*' is one level only), 'hlrobot/lwr/**'")
     p.add_argument("--raw", action="store_true", help="print payloads as received, one line each")
     p.add_argument("--count", type=int, default=0, help="stop after N samples (0: run until Ctrl-C)")
     p.add_argument("--duration", type=float, default=0.0, help="stop after this many seconds (0: no limit)")

@@ -1,7 +1,7 @@
 """``hlrobot plot FILE --out PNG``: reference vs real end-effector position and velocity (cf. the paper's Fig. 4).
 
 FILE is a recording from ``hlrobot record`` that holds the ``ee`` and ``reference`` topics
-(e.g. ``hlrobot record '*' --out run.jsonl``). The figure has one column per axis (x, y, z), the
+(e.g. ``hlrobot record --out run.jsonl``). The figure has one column per axis (x, y, z), the
 position on top and the velocity below, reference dashed, real solid.
 :func:`render_tracking_png` draws the same figure from a finished motion
 (``TrackingSeries.from_motion(motion.recorder.arrays())``), which the demo uses.

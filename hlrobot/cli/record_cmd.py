@@ -1,4 +1,4 @@
-"""``hlrobot record KEYEXPR --out FILE``: append the samples of a key expression to a recording.
+"""``hlrobot record [KEYEXPR] --out FILE``: append the samples of a key expression to a recording.
 
 JSON Lines (hlrobot.bus.recording), written in chunks of ``--chunk-messages`` samples or
 ``--chunk-s`` seconds, each flushed and fsynced: a recorder killed (even with SIGKILL) loses
@@ -19,7 +19,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     from hlrobot.bus.tool_args import add_bus_arguments
 
     p = sub.add_parser("record", help="append a key expression's samples to a JSON Lines recording (crash-safe chunks)")
-    p.add_argument("keyexpr", metavar="KEYEXPR", help="e.g. '*' (everything of the robot), ee, 'hlrobot/lwr/**'")
+    p.add_argument("keyexpr", metavar="KEYEXPR", nargs="?", default="**",
+                   help="default '**': everything of the robot, two-level keys (goal/result, safety/event) included; "
+                   "e.g. ee, 'safety/**', 'hlrobot/lwr/**' ('*' is one level only, as in Zenoh)")
     p.add_argument("--out", type=Path, required=True, help="recording file (appended to if it exists)")
     p.add_argument("--chunk-messages", type=int, default=100, help="write+fsync every N samples (default 100)")
     p.add_argument("--chunk-s", type=float, default=0.5, help="... or every T seconds (default 0.5)")

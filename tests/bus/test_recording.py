@@ -143,10 +143,11 @@ def test_record_then_plot_reference_vs_real(moving_runtime, tmp_path, capsys):
 
         starter = threading.Thread(target=start_when_recording, daemon=True)
         starter.start()
-        assert main(["record", "*", "--out", str(f), "--connect", f"tcp/127.0.0.1:{port}", "--duration", "3.0", "--chunk-s", "0.2"]) == 0
+        assert main(["record", "--out", str(f), "--connect", f"tcp/127.0.0.1:{port}", "--duration", "3.0", "--chunk-s", "0.2"]) == 0
         starter.join(5)
     rec = read_recording(f)
     assert rec.by_key("ee") and rec.by_key("reference") and rec.by_key("state")
+    assert "hlrobot/lwr/**" in str(rec.headers[0])  # by default everything of the robot, every level
     assert main(["plot", str(f), "--out", str(png)]) == 0
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     series = TrackingSeries.from_recording(rec)
