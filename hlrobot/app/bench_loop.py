@@ -135,6 +135,7 @@ def _one_run(
         watchdog_trips = loop.watchdog.trips
         trip = loop.watchdog.trip_reason.value
         setup = dict(s.info.get("process_setup", {}))
+        placement = dict(s.info.get("worker_placement", {}))
         jobs = _job_times(s.job_log)
     summary = s.sim_summary or {}
     sim_link = summary.get("link", {})
@@ -163,6 +164,7 @@ def _one_run(
         "watchdog_trip_reason": trip,
         "fallbacks": summary.get("fallbacks"),
         "process_setup": setup,
+        "worker_placement": placement,
         "worker_jobs": jobs,
     }
 

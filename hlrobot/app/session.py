@@ -27,6 +27,7 @@ from hlrobot.runtime.loop import ControlLoop, Inbox
 from hlrobot.app.execute import ExecutionResult, execute  # imported here, not between two cycles (scipy: ~0.3 s)
 from hlrobot.app.jobs import run_in_process
 from hlrobot.runtime.realtime_setup import RealtimeSettings, RealtimeSetup, allowed_cpus, loop_cpu
+from hlrobot.runtime.worker_placement import WorkerPlacement
 from hlrobot.runtime.worker import Worker
 from hlrobot.runtime.telemetry import TelemetrySink
 
@@ -69,6 +70,8 @@ class Session:
     worker: Worker | None = None
     #: ``(job, seconds)`` of each job run in the worker, submit to result (the loop answered meanwhile)
     job_log: list = field(default_factory=list)
+    #: where each job ran (runtime.worker_placement), None without a pinned loop
+    placement: WorkerPlacement | None = None
     _warm_up: Any = None
 
     @property
@@ -83,6 +86,8 @@ class Session:
         if self._warm_up is not None:
             warm, self._warm_up = self._warm_up, None
             self.loop.run_until(warm)
+        if self.placement is not None:
+            self.placement.choose()  # beside the loop when someone else keeps the other CPUs busy
         job = self.worker.submit(target, *args, **kwargs)
         try:
             return self.loop.run_until(job)
@@ -140,6 +145,9 @@ def robot_session(
         # handshake start; it runs beside the loop's CPU when the loop has one of its own
         others = tuple(c for c in allowed_cpus() if not settings.cpus or c not in settings.cpus) or None
         worker = session.worker = Worker.start(cpus=others if settings.cpus else None)
+        if settings.cpus and others:
+            session.placement = WorkerPlacement(cfg.runtime.worker_placement, settings.cpus, others, worker.proc.pid)
+            session.info["worker_placement"] = session.placement.counts
         session._warm_up = worker.submit("hlrobot.app.jobs:warm_up", cfg.robot)
         if bus and cfg.bus.enabled:
             from hlrobot.bus.runtime_bus import RuntimeBus

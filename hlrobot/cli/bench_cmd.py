@@ -111,6 +111,8 @@ def _loop_run(args: argparse.Namespace) -> tuple[dict[str, Any], str]:
             f"trip: {r['watchdog_trip_reason']}), answer rate in CMD {r['answer_rate_cmd']}, compute p50/p99 "
             f"{t.get('compute_us_p50', 0):.0f}/{t.get('compute_us_p99', 0):.0f} us, read-to-write p50/p99 "
             f"{t.get('read_to_write_us_p50', 0):.0f}/{t.get('read_to_write_us_p99', 0):.0f} us"
+            + (f", worker jobs on the other CPUs/beside the loop {r['worker_placement'].get('others', 0)}/{r['worker_placement'].get('loop', 0)}"
+               if r.get("worker_placement") else "")
         )
     lines.append(f"{report['runs_completed']} of {report['repeat']} runs completed; answer rate in CMD min {report['answer_rate_cmd_min']}, "
                  f"mean {report['answer_rate_cmd_mean']}; {report['load_processes']} CPU-bound processes beside")

@@ -43,7 +43,7 @@ class RuntimeConfig:
         "auto", lo=0, hi=4095,
         doc="CPUs of the control loop: auto = when the runtime starts the emulator itself, both share the last CPU allowed "
         "(they work in turn; a wake-up on one CPU is a context switch, across CPUs an interrupt that costs a hypervisor exit on a VM) "
-        "and heavy work (IK, planning) runs on the others; with a real robot no pinning. none = the OS decides. A list: these CPUs",
+        "and heavy work (IK, planning) runs on the others (see worker_placement); with a real robot no pinning. none = the OS decides. A list: these CPUs",
     )
     keep_cpu_awake: Literal["auto", "on", "off"] = param(
         "auto", doc="keep the loop's CPU from halting between cycles (a helper spinning on PAUSE at SCHED_IDLE: it takes time from no task, "
@@ -56,6 +56,12 @@ class RuntimeConfig:
         "(1.4 ms on 2 CPUs), so its wake-ups preempt CPU-bound neighbours at once, longer than one cycle's work, so it is not "
         "preempted in the middle of it (dev VM, a CPU-bound process on the same CPU, 365 us of work per cycle: 100 us slices "
         "stretched 0.1 % of the cycles to 4.4 ms, 500 us kept p99.9 at 0.6-0.8 ms); refused elsewhere (reported); null: the default",
+    )
+    worker_placement: Literal["auto", "others", "loop"] = param(
+        "auto", doc="where the worker runs heavy jobs (IK, planning) when the loop has a CPU of its own: others = the other CPUs; "
+        "loop = beside the loop (SCHED_BATCH, the loop preempts it); auto = per job, beside the loop when someone else keeps "
+        "the other CPUs more than half busy (a CPU-bound neighbour would otherwise be moved onto the loop's CPU by the kernel; "
+        "see hlrobot/runtime/worker_placement.py)",
     )
     timing_ring_size: int = param(65536, lo=16, hi=10_000_000, doc="cycles of timing kept for benchmarks and telemetry")
     max_tracking_error_m: float = param(0.05, lo=0.001, hi=1.0, unit="m", doc="a motion whose EE is farther than this from its reference ...")
