@@ -60,7 +60,7 @@ class RuntimeConfig:
     worker_placement: Literal["auto", "others", "loop"] = param(
         "auto", doc="where the worker runs heavy jobs (IK, planning) when the loop has a CPU of its own: others = the other CPUs; "
         "loop = beside the loop (SCHED_BATCH, the loop preempts it); auto = per job, beside the loop when someone else keeps "
-        "the other CPUs more than half busy (a CPU-bound neighbour would otherwise be moved onto the loop's CPU by the kernel; "
+        "the other CPUs more than a quarter busy (a CPU-bound neighbour would otherwise be moved onto the loop's CPU by the kernel; "
         "see hlrobot/runtime/worker_placement.py)",
     )
     timing_ring_size: int = param(65536, lo=16, hi=10_000_000, doc="cycles of timing kept for benchmarks and telemetry")

@@ -11,7 +11,7 @@ where it is (dev VM, one CPU-bound process: 2 of 3 runs completed, answer rate 0
 the start-posture job x2.3 of its standalone time; on the other CPUs: 0 of 3, 0.9922-0.9980).
 
 ``auto`` decides per job from how busy the other CPUs were since the previous decision
-(``/proc/stat``): more than :data:`BUSY_FRACTION` of them busy -> beside the loop.
+(``/proc/stat``): more than :data:`BUSY_FRACTION` of their time busy with others' work -> beside the loop.
 """
 
 from __future__ import annotations
@@ -19,8 +19,10 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-#: the other CPUs busier than this (fraction of their time since the last look) -> the loop's CPU
-BUSY_FRACTION = 0.5
+#: the other CPUs busier than this with someone else's work (fraction of their time since the
+#: last look) -> the loop's CPU. Low: while the worker ran there too, a CPU-bound neighbour got
+#: only part of the time (dev VM: 0.45-0.5 during the start-up job); idle noise is < 0.1
+BUSY_FRACTION = 0.25
 _STAT = Path("/proc/stat")
 
 
