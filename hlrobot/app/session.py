@@ -139,6 +139,7 @@ def robot_session(
     runtime_bus = None
     settings = realtime_settings(cfg, with_sim)
     setup = RealtimeSetup(settings)
+    body_error: BaseException | None = None
     worker = None
     try:
         # the worker boots (imports, the robot model) while the bus, the emulator and the
@@ -175,10 +176,8 @@ def robot_session(
     except BaseException as exc:
         body_error = exc
         raise
-    else:
-        body_error = None
     finally:
-        _teardown(session, rt, setup, sim, worker, runtime_bus, locals().get("body_error"))
+        _teardown(session, rt, setup, sim, worker, runtime_bus, body_error)
 
 
 def _teardown(session: Session, rt: Any, setup: Any, sim: Any, worker: Any, runtime_bus: Any, body_error: BaseException | None) -> None:

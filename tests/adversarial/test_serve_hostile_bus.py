@@ -5,24 +5,19 @@ emulator's measurements unanswered)."""
 
 from __future__ import annotations
 
-import dataclasses
 import json
 import sys
-import threading
 from pathlib import Path
 
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "runtime"))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "app"))
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bus"))
 
-from bus_helpers import Collector, free_port, tool_session  # noqa: E402
-from runtime_sim_fixtures import sim_test_config  # noqa: E402
-
-from hlrobot.app.serve import serve  # noqa: E402
-from hlrobot.config.bus import BusConfig  # noqa: E402
+from bus_helpers import Collector  # noqa: E402
+from serve_helpers import running_serve  # noqa: E402
 
 pytestmark = [pytest.mark.sim, pytest.mark.bus]
 
@@ -39,23 +34,8 @@ PAYLOADS = st.binary(max_size=2000) | JSON.map(lambda j: json.dumps(j).encode())
 
 
 def test_a_running_serve_survives_arbitrary_payloads_on_every_cmd_key_and_answers_every_cycle():
-    port = free_port()
-    bus = BusConfig(listen=[f"tcp/127.0.0.1:{port}"])
-    cfg = dataclasses.replace(sim_test_config("lockstep"), bus=bus)
-    stop = threading.Event()
-    out: dict = {}
-    errors: list[BaseException] = []
-
-    def run() -> None:
-        try:
-            out.update(serve(cfg, with_sim=True, stop=stop, say=lambda _: None))
-        except BaseException as exc:  # reported below
-            errors.append(exc)
-
-    server = threading.Thread(target=run, daemon=True)
-    server.start()
-    tool = tool_session(dataclasses.replace(bus, listen=[], connect=[f"tcp/127.0.0.1:{port}"]))
-    try:
+    with running_serve() as run:
+        tool, errors = run.tool, run.errors
         Collector(tool, "hlrobot/lwr/heartbeat").wait_for(lambda k, b: True, timeout_s=90.0)
         acks = Collector(tool, "hlrobot/lwr/ack")
         before = Collector(tool, "hlrobot/lwr/link").wait_for(lambda k, b: "stats" in b, timeout_s=10.0)[1]["stats"]
@@ -80,12 +60,8 @@ def test_a_running_serve_survives_arbitrary_payloads_on_every_cmd_key_and_answer
         assert any(not b["ok"] and b["detail"] for b in requests)
         answered = sum(b.get("refused", 1) for b in requests)
         assert answered == sent["subscribed"] + 1  # every request on a subscribed key got its answer (+ the last goal)
-    finally:
-        stop.set()
-        server.join(60.0)
-        tool.close()
     assert not errors, errors
-    assert not server.is_alive()
+    assert not run.thread.is_alive()
     missed = after["krc"]["miss_counter"] - before["krc"]["miss_counter"]
     print(f"\n{sent['n']} hostile payloads: {len(requests)} acks; during them the KRC counted {missed} missed answers, "
           f"{after['accepted'] - before['accepted']} measurements accepted, {after['unanswered'] - before['unanswered']} unanswered")

@@ -2,31 +2,21 @@
 
 from __future__ import annotations
 
-import dataclasses
-import socket
 import sys
-import threading
 from pathlib import Path
 
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "runtime"))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bus"))
 
-from bus_helpers import Collector, tool_session  # noqa: E402
-from runtime_sim_fixtures import sim_test_config  # noqa: E402
+from bus_helpers import Collector  # noqa: E402
+from serve_helpers import running_serve  # noqa: E402
 
-from hlrobot.app.serve import goal_task, serve  # noqa: E402
+from hlrobot.app.serve import goal_task  # noqa: E402
 from hlrobot.bus.codec import encode  # noqa: E402
-from hlrobot.config.bus import BusConfig  # noqa: E402
 
 pytestmark = [pytest.mark.sim, pytest.mark.bus]
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def test_goal_requests_are_validated():
@@ -40,15 +30,8 @@ def test_goal_requests_are_validated():
 
 
 def test_a_goal_from_another_session_is_planned_executed_and_reported():
-    port = _free_port()
-    bus = BusConfig(listen=[f"tcp/127.0.0.1:{port}"])
-    cfg = dataclasses.replace(sim_test_config("lockstep"), bus=bus)
-    stop = threading.Event()
-    out: dict = {}
-    server = threading.Thread(target=lambda: out.update(serve(cfg, with_sim=True, stop=stop, max_goals=2, say=lambda _: None)), daemon=True)
-    server.start()
-    tool = tool_session(dataclasses.replace(bus, listen=[], connect=[f"tcp/127.0.0.1:{port}"]))
-    try:
+    with running_serve(max_goals=2) as run:
+        tool = run.tool
         results = Collector(tool, "hlrobot/lwr/goal/result")
         metrics = Collector(tool, "hlrobot/lwr/metrics")
         plans = Collector(tool, "hlrobot/lwr/plan")
@@ -64,24 +47,13 @@ def test_a_goal_from_another_session_is_planned_executed_and_reported():
         assert done["metrics"]["ee_position_error_mean_m"] < 5e-3
         assert metrics.wait_for(lambda k, b: b.get("name") == "T2", timeout_s=5.0)
         assert plans.wait_for(lambda k, b: b.get("name") == "T2", timeout_s=5.0)[1]["summary"]["plan"]["status"] == "ok"
-    finally:
-        stop.set()
-        server.join(60.0)
-        tool.close()
-    assert not server.is_alive()
-    assert [g["ok"] for g in out["goals"]] == [False, True]
+    assert not run.thread.is_alive() and not run.errors
+    assert [g["ok"] for g in run.out["goals"]] == [False, True]
 
 
 def test_a_hold_request_stops_the_running_motion_at_once_and_refuses_goals_until_ready():
-    port = _free_port()
-    bus = BusConfig(listen=[f"tcp/127.0.0.1:{port}"])
-    cfg = dataclasses.replace(sim_test_config("lockstep"), bus=bus)
-    stop = threading.Event()
-    out: dict = {}
-    server = threading.Thread(target=lambda: out.update(serve(cfg, with_sim=True, stop=stop, max_goals=None, say=lambda _: None)), daemon=True)
-    server.start()
-    tool = tool_session(dataclasses.replace(bus, listen=[], connect=[f"tcp/127.0.0.1:{port}"]))
-    try:
+    with running_serve() as run:
+        tool = run.tool
         results = Collector(tool, "hlrobot/lwr/goal/result")
         acks = Collector(tool, "hlrobot/lwr/ack")
         plans = Collector(tool, "hlrobot/lwr/plan")
@@ -97,11 +69,6 @@ def test_a_hold_request_stops_the_running_motion_at_once_and_refuses_goals_until
         tool.put("hlrobot/lwr/cmd/goal", encode("goal", {"task": "T2", "id": "while-held"}))
         held = results.wait_for(lambda k, b: b.get("request", {}).get("id") == "while-held", timeout_s=30.0)[1]
         assert not held["ok"] and "refused until a 'ready'" in held["detail"]
-        bad = encode("mode", {"mode": "sleep", "id": "bad"})
-        tool.put("hlrobot/lwr/cmd/mode", bad)
+        tool.put("hlrobot/lwr/cmd/mode", encode("mode", {"mode": "sleep", "id": "bad"}))
         assert "valid: hold, ready" in acks.wait_for(lambda k, b: b.get("id") == "bad", timeout_s=30.0)[1]["detail"]
-    finally:
-        stop.set()
-        server.join(60.0)
-        tool.close()
-    assert not server.is_alive()
+    assert not run.thread.is_alive() and not run.errors
