@@ -71,8 +71,11 @@ def _mujoco_function_addresses() -> list[int]:
 
 
 def law_code(krc: "KrcController") -> int:
-    """The kernel's law for the KRC's current mode: its own hold outside CMD, else the strategy's."""
-    return LAW_OF_STRATEGY[krc.strategy] if krc.commanding else LAW_HOLD
+    """The kernel's law for the KRC's current mode: the strategy's in CMD; outside CMD its braking
+    ramp (tracked like a joint position setpoint), then its hold."""
+    if krc.commanding:
+        return LAW_OF_STRATEGY[krc.strategy]
+    return LAW_JOINT_POSITION if krc.braking else LAW_HOLD
 
 
 def build_cycle_kernel(physics: "ArmPhysics", krc: "KrcController", measurement: "MeasurementView"):

@@ -9,8 +9,13 @@ controllers run faster than FRI.
 Documented choices:
 
 - MON (and after any CMD -> MON) the KRC holds ``hold_q`` (its own command, ``cmdJntPos``) with
-  its joint position control, whatever the selected strategy; leaving CMD sets ``hold_q`` to the
-  measured position (clamped into the soft limits), so the arm stops where it is.
+  its joint position control, whatever the selected strategy. Leaving CMD, it first brakes: every
+  joint decelerates linearly from the speed it had to rest in the same time (path-maintaining,
+  like the KRC's STOP 2), ``hold_stop_time_s`` from full datasheet speed, less when a hard stop
+  is closer than the braking distance; the braking setpoints are tracked like a joint position
+  command. ``hold_q`` is where the ramp ends (clamped into the soft limits). A step to the
+  measured position with zero velocity instead would ask for several times the datasheet torque
+  at speed; saturated drives then couple into the others (up to 1.8x their datasheet speed).
 - Joint position: ``jntPos`` is clamped into the soft limits; the setpoint moves towards it at
   most ``command_velocity_fraction`` of the datasheet velocity (``command_velocity_policy``
   "limit"), or a faster step is a limit violation ("stop"). The setpoint is interpolated
@@ -137,6 +142,8 @@ class KrcController:
         self.joint_names = joint_names
         margin = math.radians(cfg.soft_limit_margin_deg)
         self.q_soft_min, self.q_soft_max = q_min + margin, q_max - margin
+        # braking ends at least a quarter of the soft margin before a hard stop
+        self._brake_lo, self._brake_hi = q_min + 0.25 * margin, q_max - 0.25 * margin
         self.q_trip_min, self.q_trip_max = q_min + 0.5 * margin, q_max - 0.5 * margin
         self.qd_max = qd_max
         self.tau_max = tau_max
@@ -156,6 +163,10 @@ class KrcController:
         self.hold_q = np.asarray(cfg.q_initial_rad, dtype=float).copy()
         self._hold_T = self._fk(self.hold_q)
         self.hold_version = 0  # changes whenever hold_q (and its pose) does
+        # the braking ramp after CMD -> MON: q(t) = q0 + v0 (t - t^2 / 2T), t in [0, T]
+        self.braking = False
+        self._brake_q0, self._brake_v0 = np.zeros(self.n), np.zeros(self.n)
+        self._brake_T, self._brake_k = 0.0, 0
         # setpoints of the strategies (valid while commanding). The fields a command sets are views
         # into one block laid out like the command's floats (ReceivedCommand.reals), so the
         # cycle's command is clamped and taken with a few whole-block operations.
@@ -249,6 +260,8 @@ class KrcController:
         out = (q < self.q_trip_min) | (q > self.q_trip_max)
         if out.any():
             return f"{self.joint_names[int(np.argmax(out))]} outside its soft limits"
+        if self.braking:
+            return "the arm is still braking"
         return None
 
     def enter_cmd(self, cmd: ReceivedCommand | None) -> None:
@@ -266,18 +279,46 @@ class KrcController:
                 self._take[_REAL_SLICES[name]] = True
                 self._take_bits |= 1 << _FIELD_INDEX[name]
         self.commanding = True
+        self.braking = False
         self.error_bits = 0
         self.limit_event = None
         self._reset_setpoints()
         if cmd is not None:
             self.apply_command(cmd)
 
-    def leave_cmd(self, q_msr: np.ndarray) -> None:
-        """CMD -> MON: hold where the arm is (inside the soft limits), zero velocity."""
+    def leave_cmd(self, q_msr: np.ndarray, qd_msr: np.ndarray | None = None) -> None:
+        """CMD -> MON: brake from ``qd_msr`` (None: at rest) to a stop, then hold there."""
         self.commanding = False
-        np.clip(q_msr, self.q_soft_min, self.q_soft_max, out=self.hold_q)
+        v0 = np.zeros(self.n) if qd_msr is None else np.clip(qd_msr, -self.qd_max, self.qd_max)
+        T = self.cfg.hold_stop_time_s * float(np.max(np.abs(v0) / self.qd_max))
+        moving = np.abs(v0) > 1e-9
+        if moving.any():  # the braking distance v T / 2 must fit before the hard stop
+            room = np.where(v0 > 0, self._brake_hi - q_msr, q_msr - self._brake_lo)
+            T = min(T, float(np.min(2.0 * np.maximum(room[moving], 0.0) / np.abs(v0[moving]))))
+        self.braking = T >= self.cycle_s
+        if not self.braking:
+            T, v0 = 0.0, np.zeros(self.n)
+        self._brake_q0[:] = q_msr
+        self._brake_v0[:] = v0
+        self._brake_T, self._brake_k = T, 0
+        np.clip(q_msr + 0.5 * T * v0, self.q_soft_min, self.q_soft_max, out=self.hold_q)
         self._hold_T = self._fk(self.hold_q)
         self.hold_version += 1
+
+    def _brake_q(self, t: float, out: np.ndarray) -> None:
+        np.multiply(self._brake_v0, t - 0.5 * t * t / self._brake_T, out=out)
+        out += self._brake_q0
+
+    def _begin_brake_cycle(self) -> None:
+        """This cycle's piece of the braking ramp as a joint position setpoint (start, step)."""
+        t0 = self._brake_k * self.cycle_s
+        if t0 >= self._brake_T:
+            self.braking = False
+            return
+        self._brake_k += 1
+        self._brake_q(t0, self._cyc_start)
+        self._brake_q(min(t0 + self.cycle_s, self._brake_T), self._cyc_step)
+        self._cyc_step -= self._cyc_start
 
     # ---- commands --------------------------------------------------------------------------------
     def apply_command(self, cmd: ReceivedCommand | None) -> None:
@@ -330,7 +371,11 @@ class KrcController:
     # ---- one cycle -------------------------------------------------------------------------------
     def begin_cycle(self) -> None:
         self.warning_bits = 0
-        if not (self.commanding and self.strategy is ControlStrategy.JOINT_POSITION):
+        if not self.commanding:
+            if self.braking:
+                self._begin_brake_cycle()
+            return
+        if self.strategy is not ControlStrategy.JOINT_POSITION:
             return
         step = self._cyc_step
         np.subtract(self.target_q, self.sp_q, out=step)
@@ -349,9 +394,9 @@ class KrcController:
     def servo_torque(self, s: law.ArmSnapshot, substep: int) -> np.ndarray:
         """Drive torque for one physics step (saturated; valid until the next call)."""
         tau = self._tau
-        if not self.commanding:
+        if not self.commanding and not self.braking:
             law.joint_position_torque(s, self.hold_q, self._zeros, self.omega, self.zeta, out=tau)
-        elif self.strategy is ControlStrategy.JOINT_POSITION:
+        elif not self.commanding or self.strategy is ControlStrategy.JOINT_POSITION:  # braking: the ramp's setpoints
             a = (substep + 1) / self.substeps
             q_des = self._tmp
             np.multiply(self._cyc_step, a, out=q_des)

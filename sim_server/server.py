@@ -492,7 +492,7 @@ class SimServer:
         if tr.target is FriState.CMD:
             self.krc.enter_cmd(cmd)
         elif tr.source is FriState.CMD:
-            self.krc.leave_cmd(self.physics.q)
+            self.krc.leave_cmd(self.physics.q, self.physics.qd)
             if tr.fallback:
                 self.krl.on_fallback()
                 self._warn("fallback", f"CMD -> MON: {tr.reason}")

@@ -144,6 +144,10 @@ class SimulatorConfig:
         "limit", doc="a jntPos step faster than that: limit = follow at the velocity limit; stop = limit violation, CMD -> MON"
     )
     velocity_stop_fraction: float = param(0.9, lo=0.1, hi=1.0, doc="CMD -> MON when a joint (predicted one physics step ahead) exceeds this fraction of its datasheet velocity")
+    hold_stop_time_s: float = param(
+        0.3, lo=0.01, hi=5.0, unit="s",
+        doc="CMD -> MON: the KRC's hold brakes all joints together to rest, taking this long from full datasheet speed (less near a hard stop)",
+    )
     soft_limit_margin_deg: float = param(2.0, lo=0.0, hi=20.0, unit="deg", doc="jntPos is clamped this far inside the hard stops; crossing half of it stops CMD")
     default_joint_stiffness_nm_rad: float = param(1000.0, lo=0.0, hi=5000.0, unit="Nm/rad", doc="used when JNTSTIFF is not flagged")
     default_joint_damping: float = param(0.7, lo=0.0, hi=1.0, doc="used when JNTDAMP is not flagged")

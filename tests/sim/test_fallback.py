@@ -84,3 +84,46 @@ def test_fri_driver_recovers_through_activate_after_a_fallback():
         s.cycle(20)
     assert s.summary["fallbacks"] == {"missing answers": 1}
     assert [t["to"] for t in s.summary["transitions"]].count("CMD") == 2
+
+
+@pytest.mark.parametrize("kernel, sign", [
+    ("compiled", (1, 1, 1, 1, -1, -1, 1)),
+    ("compiled", (1, -1, 1, -1, 1, 1, -1)),
+    ("compiled", (-1, -1, -1, -1, 1, -1, -1)),
+    ("python", (1, 1, 1, 1, -1, -1, 1)),
+])
+def test_the_hold_after_a_fallback_from_full_speed_stays_within_the_datasheet_speeds(kernel, sign):
+    """Every joint at ~0.8 of its datasheet speed, then the remote goes silent: the KRC falls back
+    to MON and brakes. A step to the measured position with zero velocity used to saturate the
+    drives and throw coupled joints to 1.4-1.8x their datasheet speed."""
+    from hlrobot.model.lwr4 import lwr4_model
+
+    qd_max = np.asarray(lwr4_model("anthropomorphic").limits.qd_max_rad_s)
+    stop_time_s = 0.3
+    with RawSimThread(mailbox="stanford", initial_strategy="joint_position", max_consecutive_misses=MAX_MISSES,
+                      lockstep_answer_timeout_s=0.01, physics_kernel=kernel, hold_stop_time_s=stop_time_s) as sim:
+        r, krc = sim.remote, sim.server.krc
+        m = r.recv()
+        while m.state != FriState.CMD:
+            r.answer(int(CmdFlag.JNTPOS), {15: 30, 16: 10})
+            m = r.recv()
+        q, v_top = m.msr_jnt_pos.copy(), 0.78 * qd_max * np.asarray(sign, dtype=float)
+        for k in range(400):  # ramp every joint up to 0.78 of its datasheet speed in 0.3 s, then cruise
+            q = q + v_top * min(1.0, (k + 1) / 300) * 1e-3
+            r.answer(int(CmdFlag.JNTPOS), {15: 30, 16: 10}, jnt_pos=q)
+            m = r.recv()
+        assert m.state == FriState.CMD
+        at_fallback = krc.max_velocity_ratio  # the fastest any joint went before (physics rate)
+        krc.max_velocity_ratio = 0.0  # the server waits for our answer: nothing runs meanwhile
+        history = [r.recv().msr_jnt_pos.copy() for _ in range(700)]  # silence: fallback, braking, hold
+    s = sim.summary
+    assert s["fallbacks"] == {"missing answers": 1}
+    assert 0.75 < at_fallback < 0.9
+    after = s["limits"]["max_velocity_ratio"]
+    assert after <= 1.0, f"the hold drove a joint to {after:.2f}x its datasheet speed"
+    assert after <= at_fallback + 0.02  # braking never speeds a joint up
+    # it came to rest within the ramp's time (0.78 of full speed: 0.23 s) and a settling margin
+    qd_end = (history[-1] - history[-2]) / 1e-3
+    assert np.abs(qd_end).max() < 1e-3
+    t_rest = next(i for i in range(1, len(history)) if np.all(np.abs(history[i] - history[i - 1]) / 1e-3 < 0.01 * qd_max))
+    assert t_rest * 1e-3 < MAX_MISSES * 0.001 + stop_time_s + 0.1
