@@ -18,6 +18,17 @@ def require_ue_adl() -> Path:
     return UE_ADL
 
 
+@pytest.fixture(scope="session", autouse=True)
+def bus_logins(tmp_path_factory) -> Path:
+    """The bus logins of the whole test session (runtimes and tools, subprocesses included),
+    never the user's own ~/.config/hlrobot/bus."""
+    import os
+
+    folder = tmp_path_factory.mktemp("bus-logins")
+    os.environ["HLROBOT_BUS_DIR"] = str(folder)
+    return folder
+
+
 @pytest.fixture
 def ue_adl() -> Path:
     return require_ue_adl()

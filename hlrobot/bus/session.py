@@ -10,6 +10,15 @@
   the runtime uses one; ``0.0.0.0`` becomes ``127.0.0.1``). A tool may bring its own JSON5
   file (its credentials), which then replaces all of that.
 
+Authentication (``bus.auth: usrpwd``, the default; not applied when a JSON5 file is given, which
+then says everything): the runtime in peer mode accepts only peers that log in with the logins
+in the credentials folder (hlrobot/bus/credentials.py; created on first use) and applies the
+access control of hlrobot/bus/access.py; in client mode it logs in to the router as ``runtime``
+(access control then belongs on the router). Tools log in as ``operator`` (estop, rearm, goals,
+modes) or ``monitor`` (echo, record), or not at all (``login=None``, ``--anonymous``: an endpoint
+that does not authenticate, such as a plain router; a login cannot connect there). A runtime that could not listen and joined someone else's
+endpoint refuses every request on cmd/** there: those peers cannot be authenticated.
+
 Relative file paths inside a JSON5 file (``transport/auth/usrpwd/dictionary_file``, TLS
 certificates and keys) are resolved against the JSON5 file's folder, so the examples in
 configs/zenoh/ work from any working directory.
@@ -24,9 +33,11 @@ from typing import Literal
 
 import zenoh
 
+from hlrobot.bus import access, credentials
 from hlrobot.config.bus import BusConfig
 
 Role = Literal["runtime", "tool"]
+Login = Literal["operator", "monitor"]
 log = logging.getLogger("hlrobot.bus")
 
 #: config keys holding file paths that are resolved relative to the JSON5 file
@@ -77,7 +88,19 @@ def runtime_listen_endpoints(cfg: BusConfig) -> list[str]:
     return [e.replace("/0.0.0.0:", "/127.0.0.1:").replace("/[::]:", "/[::1]:") for e in eps]
 
 
-def session_config(cfg: BusConfig, role: Role = "runtime", zenoh_file: Path | None = None) -> zenoh.Config:
+def bus_credentials(cfg: BusConfig, *, create: bool) -> credentials.Credentials:
+    """The logins of this bus; ``create`` (the runtime, ``bus init``) writes them when missing,
+    with tool logins that connect where the runtime listens."""
+    folder = credentials.default_folder(cfg.credentials_dir)
+    if not create:
+        return credentials.load(folder)
+    creds, created = credentials.init(folder, runtime_listen_endpoints(cfg) or list(cfg.connect))
+    if created:
+        log.warning("bus: created the bus logins in %s (operator.json5 may command, monitor.json5 may watch)", folder)
+    return creds
+
+
+def session_config(cfg: BusConfig, role: Role = "runtime", zenoh_file: Path | None = None, login: Login | None = "operator") -> zenoh.Config:
     """The :class:`zenoh.Config` for ``role`` (see the module docstring)."""
     if zenoh_file is not None:
         return load_json5(zenoh_file)
@@ -94,12 +117,30 @@ def session_config(cfg: BusConfig, role: Role = "runtime", zenoh_file: Path | No
         listen = []
     conf.insert_json5("connect/endpoints", json.dumps(connect))
     conf.insert_json5("listen/endpoints", json.dumps(listen))
+    if cfg.auth == "usrpwd" and not (role == "tool" and login is None):
+        _add_auth(conf, cfg, role, login)
     return conf
 
 
-def open_session(cfg: BusConfig, role: Role = "runtime", zenoh_file: Path | None = None) -> zenoh.Session:
+def _add_auth(conf: zenoh.Config, cfg: BusConfig, role: Role, login: Login) -> None:
+    if role == "tool":
+        creds = bus_credentials(cfg, create=False)
+        conf.insert_json5("transport/auth/usrpwd", json.dumps({"user": login, "password": creds.passwords[login]}))
+        return
+    creds = bus_credentials(cfg, create=True)
+    usrpwd = {"user": "runtime", "password": creds.passwords["runtime"]}
+    if cfg.mode == "peer":
+        usrpwd["dictionary_file"] = str(creds.dictionary_file)
+        conf.insert_json5("access_control", json.dumps(access.runtime_access_control(cfg.key_prefix)))
+    conf.insert_json5("transport/auth/usrpwd", json.dumps(usrpwd))
+
+
+def open_session(cfg: BusConfig, role: Role = "runtime", zenoh_file: Path | None = None, login: Login | None = "operator") -> zenoh.Session:
     """Open the session; errors name the endpoints or file that failed."""
-    conf = session_config(cfg, role, zenoh_file)
+    try:
+        conf = session_config(cfg, role, zenoh_file, login)
+    except credentials.CredentialsError as exc:
+        raise BusConfigError(str(exc)) from None
     try:
         return zenoh.open(conf)
     except Exception as exc:
@@ -121,6 +162,8 @@ def _connect_instead_of_listening(cfg: BusConfig, listen_error: Exception) -> ze
     conf.insert_json5("mode", '"client"')
     conf.insert_json5("scouting/multicast/enabled", json.dumps(cfg.multicast_scouting))
     conf.insert_json5("connect/endpoints", json.dumps(list(cfg.connect) + endpoints))
+    if cfg.auth == "usrpwd":
+        conf.insert_json5("access_control", json.dumps(access.refuse_commands(cfg.key_prefix)))
     try:
         session = zenoh.open(conf)
     except Exception as exc:
@@ -128,4 +171,7 @@ def _connect_instead_of_listening(cfg: BusConfig, listen_error: Exception) -> ze
             f"cannot open the Zenoh session as runtime: listen {cfg.listen} is taken ({listen_error}) and connecting there failed too: {exc}"
         ) from None
     log.warning("bus: %s is already taken (a Zenoh router or another runtime); connected to it as a client instead of listening", ", ".join(cfg.listen))
+    if cfg.auth == "usrpwd":
+        log.warning("bus: peers there cannot be authenticated, so requests on cmd/** (estop, rearm, goals, mode) are refused; "
+                    "give bus.listen a free port to command this runtime over the bus (tools watch it there with --anonymous)")
     return session

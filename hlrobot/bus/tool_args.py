@@ -3,7 +3,8 @@
 ``--config FILE`` (an app config such as configs/sim.yaml) gives the robot name and the
 ``bus`` section, whose runtime endpoints the tool connects to; ``--connect EP`` replaces those
 endpoints; ``--zenoh-config FILE`` replaces everything with the tool's own Zenoh JSON5 (e.g.
-credentials for a runtime with access control: configs/zenoh/operator.json5).
+credentials for a runtime with its own access control: configs/zenoh/operator.json5). Without
+it a tool logs in with the bus logins of ``hlrobot bus init`` (hlrobot/bus/credentials.py).
 """
 
 from __future__ import annotations
@@ -22,6 +23,8 @@ def add_bus_arguments(p: argparse.ArgumentParser) -> None:
     g.add_argument("--robot", help="robot name in the keys (default: the config's robot.name, else 'lwr')")
     g.add_argument("--connect", action="append", metavar="ENDPOINT", help="Zenoh endpoint of the runtime or a router (repeatable)")
     g.add_argument("--zenoh-config", type=Path, metavar="FILE", help="this tool's own Zenoh JSON5 config (credentials, TLS)")
+    g.add_argument("--anonymous", action="store_true",
+                   help="connect without a bus login (an endpoint that does not authenticate: a plain router, bus.auth: none)")
 
 
 def bus_settings(args: argparse.Namespace) -> tuple[BusConfig, BusKeys]:
@@ -38,9 +41,10 @@ def bus_settings(args: argparse.Namespace) -> tuple[BusConfig, BusKeys]:
     return bus, BusKeys.for_robot(args.robot or robot, bus.key_prefix)
 
 
-def open_tool_session(args: argparse.Namespace):
-    """(session, bus config, keys) for a tool."""
+def open_tool_session(args: argparse.Namespace, login: str = "monitor"):
+    """(session, bus config, keys) for a tool, logged in as ``login`` (operator: may command;
+    monitor: may watch) unless ``--zenoh-config`` brings its own login."""
     from hlrobot.bus.session import open_session
 
     bus, keys = bus_settings(args)
-    return open_session(bus, "tool", args.zenoh_config), bus, keys
+    return open_session(bus, "tool", args.zenoh_config, None if args.anonymous else login), bus, keys

@@ -38,6 +38,12 @@ def _check_referenced_files(cfg) -> None:
         from hlrobot.bus.session import load_json5
 
         load_json5(cfg.bus.zenoh_config)  # BusConfigError names the file and what is wrong
+    elif cfg.bus.enabled and cfg.bus.auth == "usrpwd":
+        from hlrobot.bus import credentials
+
+        folder = credentials.default_folder(cfg.bus.credentials_dir)
+        if (folder / credentials.PASSWORDS_FILE).exists():
+            credentials.load(folder)  # CredentialsError (a ValueError) names the file and line
     if cfg.planner.basis is not None:
         from hlrobot.planning.basis_io import load_basis
 

@@ -38,7 +38,7 @@ def _run(args: argparse.Namespace) -> int:
     from hlrobot.bus.codec import PayloadError, decode, encode
     from hlrobot.bus.tool_args import open_tool_session
 
-    session, _, keys = open_tool_session(args)
+    session, _, keys = open_tool_session(args, login="operator")
     key = keys.cmd_estop if args.request == "estop" else keys.cmd_rearm
     req_id = uuid.uuid4().hex
     try:

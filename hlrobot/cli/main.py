@@ -25,6 +25,7 @@ SUBCOMMANDS = [
     "demo_cmd",
     "experiment_cmd",
     "serve_cmd",
+    "bus_cmd",
     "estop_cmd",
     "echo_cmd",
     "record_cmd",

@@ -4,6 +4,10 @@ Default: a peer on loopback, listening on ``tcp/127.0.0.1:7447``, multicast scou
 (``hlrobot echo/record/estop``, ``zenoh`` from zenoh-cli) connect to that endpoint. Across
 machines, ``mode: client`` plus ``connect`` to a router, or a Zenoh JSON5 file in
 ``zenoh_config`` (configs/zenoh/: router/client pair, access control example).
+
+Authentication is on by default (``auth: usrpwd``): peers log in with the logins that
+``hlrobot bus init`` writes outside the repo (hlrobot/bus/credentials.py), only ``operator`` may
+publish requests on ``cmd/**`` (hlrobot/bus/access.py), ``monitor`` may watch.
 """
 
 from __future__ import annotations
@@ -26,6 +30,13 @@ class BusConfig:
     connect: list[str] = param([], doc="endpoints to connect to, e.g. tcp/192.168.1.10:7447")
     listen: list[str] = param(["tcp/127.0.0.1:7447"], doc="endpoints the runtime listens on (peer mode); tools connect here")
     multicast_scouting: bool = param(False, doc="off by default: no multicast on the robot network")
+    auth: Literal["usrpwd", "none"] = param(
+        "usrpwd", doc="usrpwd: peers log in (logins from `hlrobot bus init`); only 'operator' may publish on cmd/**, "
+        "'monitor' may watch; none: anyone who reaches the endpoint may command (trusted networks only)",
+    )
+    credentials_dir: str | None = param(
+        None, doc="folder of the bus logins (created on first use); default $HLROBOT_BUS_DIR, else ~/.config/hlrobot/bus",
+    )
     zenoh_config: Path | None = param(None, doc="a Zenoh JSON5 file for the runtime's session (access control, TLS); replaces the keys above")
     key_prefix: str = param("hlrobot", doc="keys are <key_prefix>/<robot.name>/...")
     state_decimation: int = param(10, lo=1, hi=10000, doc="publish the full-rate topics (state, ee, command, reference) every N cycles")
@@ -48,5 +59,7 @@ class BusConfig:
                     raise FieldValueError(f"{name}[{i}]", ep, "a Zenoh endpoint like tcp/127.0.0.1:7447", "not an endpoint")
         if self.mode == "client" and not self.connect and self.zenoh_config is None:
             raise FieldValueError("connect", self.connect, "at least one router endpoint in client mode", "nothing to connect to")
+        if self.credentials_dir is not None and not (self.credentials_dir.startswith(("/", "~"))):
+            raise FieldValueError("credentials_dir", self.credentials_dir, "an absolute folder or one starting with ~", "relative folder")
         if not re.fullmatch(r"[A-Za-z0-9_-]+(/[A-Za-z0-9_-]+)*", self.key_prefix):
             raise FieldValueError("key_prefix", self.key_prefix, "key chunks of letters, digits, '_' and '-' separated by '/'", "invalid key prefix")

@@ -1,7 +1,8 @@
 """A hostile bus peer (run as a process): floods ``cmd/goal`` with N goals as fast as Zenoh takes
 them, then publishes one e-stop, and counts every ack it gets back.
 
-usage: python flood_peer.py ENDPOINT N   ->  prints one JSON line:
+usage: python flood_peer.py ENDPOINT N [LOGIN.json5]   ->  prints one JSON line
+(LOGIN: a Zenoh config with the peer's bus login, e.g. the operator.json5 of `hlrobot bus init`):
 {"sent": N, "put_s": seconds the puts took, "t_estop_ns": ..., "queued": q, "refused": r, "dropped": d, "estop_acked": bool}
 """
 
@@ -17,7 +18,7 @@ import zenoh
 
 def main() -> int:
     endpoint, n = sys.argv[1], int(sys.argv[2])
-    conf = zenoh.Config()
+    conf = zenoh.Config.from_file(sys.argv[3]) if len(sys.argv) > 3 else zenoh.Config()
     conf.insert_json5("mode", '"client"')
     conf.insert_json5("connect/endpoints", json.dumps([endpoint]))
     conf.insert_json5("scouting/multicast/enabled", "false")

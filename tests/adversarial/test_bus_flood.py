@@ -20,6 +20,7 @@ from bus_helpers import Collector, LoopThread, bus_config, free_port, mock_runti
 from test_bus_estop_latency import HoldProbe  # noqa: E402
 
 from hlrobot.bus.codec import encode  # noqa: E402
+from hlrobot.bus.session import bus_credentials  # noqa: E402
 from hlrobot.driver.mock import MockDriver  # noqa: E402
 from hlrobot.driver.state import InterfaceMode  # noqa: E402
 from hlrobot.safety.watchdog import TripReason  # noqa: E402
@@ -37,7 +38,9 @@ def test_a_flood_of_goals_is_answered_and_an_estop_after_it_holds_within_10_cycl
     loop.telemetry = probe
     try:
         with LoopThread(loop):
-            out = subprocess.run([sys.executable, str(HERE / "flood_peer.py"), f"tcp/127.0.0.1:{port}", str(N_FLOOD)],
+            # an authorised peer gone wrong (an anonymous one cannot even connect: test_bus_auth.py)
+            login = bus_credentials(cfg, create=False).tool_file("operator")
+            out = subprocess.run([sys.executable, str(HERE / "flood_peer.py"), f"tcp/127.0.0.1:{port}", str(N_FLOOD), str(login)],
                                  capture_output=True, text=True, timeout=120)
             assert out.returncode == 0, out.stderr
             report = json.loads(out.stdout.strip().splitlines()[-1])

@@ -110,6 +110,7 @@ def mock_runtime(cfg: BusConfig, *, controller=None, driver=None, safety_cfg: Sa
 
 
 def tool_session(cfg: BusConfig, **kw) -> zenoh.Session:
+    """A tool's session, logged in as the operator unless ``login="monitor"``."""
     return open_session(cfg, "tool", **kw)
 
 

@@ -72,7 +72,7 @@ def test_only_the_authorised_peer_can_estop_or_send_goals(acl):
         mon.put(f"hlrobot/{ROBOT}/cmd/goal", encode("goal", {"task": "reach", "id": "mon"}))
         mon.put(f"hlrobot/{ROBOT}/cmd/estop", encode("estop", {"source": "monitor"}))
         # a peer without credentials cannot connect at all
-        anon = tool_session(bus_config(port))
+        anon = tool_session(bus_config(port), login=None)
         anon_col = Collector(anon, f"hlrobot/{ROBOT}/state")
         anon.put(f"hlrobot/{ROBOT}/cmd/estop", encode("estop", {"source": "anonymous"}))
         anon_col.collect(1.0)
@@ -106,3 +106,11 @@ def test_hlrobot_estop_needs_operator_credentials(acl, capsys):
         time.sleep(0.05)
         assert main(["rearm", "--zenoh-config", tools["operator"], "--timeout", "10"]) == 0
         wait_until(lambda: not loop.watchdog.tripped, 5.0)
+
+
+def test_the_example_spells_out_the_default_bus_rules():
+    from hlrobot.bus.access import runtime_access_control
+
+    default = zenoh.Config()
+    default.insert_json5("access_control", json.dumps(runtime_access_control("hlrobot")))  # Zenoh's normal form
+    assert get_value(load_json5(EXAMPLES / "acl_example.json5"), "access_control") == get_value(default, "access_control")

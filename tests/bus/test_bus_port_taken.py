@@ -28,7 +28,8 @@ def test_runtime_connects_to_the_router_on_its_port_and_tools_still_reach_it(cap
         with caplog.at_level(logging.WARNING, logger="hlrobot.bus"):
             runtime = open_session(cfg, "runtime")
         assert f"tcp/127.0.0.1:{port} is already taken" in caplog.text
-        tool = tool_session(cfg)
+        assert "requests on cmd/** (estop, rearm, goals, mode) are refused" in caplog.text
+        tool = tool_session(cfg, login=None)  # the router does not authenticate: a login cannot connect there
         try:
             got = Collector(tool, "hlrobot/test/**")
             pub = runtime.declare_publisher("hlrobot/test/state")

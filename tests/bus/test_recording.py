@@ -75,12 +75,12 @@ def test_killing_the_recorder_loses_at_most_the_last_chunk(tmp_path):
     pub_session = open_session(bus_config(port), "runtime")
     out = tmp_path / "killed.jsonl"
     rec = subprocess.Popen(
-        [sys.executable, "-m", "hlrobot", "record", "/test/**", "--out", str(out), "--connect", f"tcp/127.0.0.1:{port}",
+        [sys.executable, "-m", "hlrobot", "record", "/hlrobot/test/**", "--out", str(out), "--connect", f"tcp/127.0.0.1:{port}",
          "--chunk-messages", str(chunk), "--chunk-s", "600"],
         cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
     )
     try:
-        pub = pub_session.declare_publisher("test/n", congestion_control=zenoh.CongestionControl.BLOCK, reliability=zenoh.Reliability.RELIABLE)
+        pub = pub_session.declare_publisher("hlrobot/test/n", congestion_control=zenoh.CongestionControl.BLOCK, reliability=zenoh.Reliability.RELIABLE)
         wait_until(lambda: pub.matching_status.matching, 20.0)
         sent = 1025
         for i in range(sent):
