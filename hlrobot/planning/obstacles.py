@@ -17,7 +17,8 @@ one minimum: spheres and capsules have it in closed form (point-segment, segment
 boxes and cylinders find it by a vectorized golden-section search (``GOLDEN_ITERATIONS``
 steps: the bracket shrinks to 0.618^n of the segment, 1e-5 of it by default -- a few
 micrometres for an arm link, and the distance error is second order in that at an interior
-minimum; the segment's ends are checked exactly). The derivative of the minimum w.r.t. the segment's ends is
+minimum; the segment's ends are checked exactly; the search runs in C, ``_segment_kernel.c``,
+with this module's numpy form as its definition: ``use_compiled_search(False)``). The derivative of the minimum w.r.t. the segment's ends is
 (1 - u*) g and u* g, g = grad sdf(p(u*)) (envelope theorem).
 """
 
@@ -33,7 +34,23 @@ from hlrobot.geometry.so3 import rpy_to_matrix
 if TYPE_CHECKING:
     from hlrobot.config.tasks import ObstacleConfig
 
+try:
+    from hlrobot.planning import _segment_kernel
+except ImportError:  # pragma: no cover - a broken install: the numpy definition still works
+    _segment_kernel = None
+
 GOLDEN_ITERATIONS = 24
+_compiled = _segment_kernel is not None
+
+
+def use_compiled_search(enabled: bool) -> bool:
+    """Search boxes and cylinders in C (True, the default when built) or with the numpy
+    definition (False, for tests and comparisons); returns the previous setting."""
+    global _compiled
+    if enabled and _segment_kernel is None:
+        raise RuntimeError("the compiled segment search is not built (reinstall: pip install -e .)")
+    previous, _compiled = _compiled, bool(enabled)
+    return previous
 _INV_PHI = (np.sqrt(5.0) - 1.0) / 2.0
 _TINY = 1e-12
 
@@ -174,6 +191,13 @@ class Obstacle:
         """sdf without its gradient, local frame (subclasses override when that is cheaper)."""
         return self._local_sdf(p)[0]
 
+    def _compiled_argmin(self, kind: int, size: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        a = np.ascontiguousarray(a, dtype=float)
+        b = np.ascontiguousarray(b, dtype=float)
+        u = np.empty(a.shape[:-1])
+        _segment_kernel.argmin(kind, size, self.center_m, np.ascontiguousarray(self.rotation), a, b, u, GOLDEN_ITERATIONS)
+        return u
+
 
 @dataclass(frozen=True, eq=False)
 class Sphere(Obstacle):
@@ -259,10 +283,17 @@ class Cylinder(Obstacle):
         g[..., :2] = np.where(cap[..., None], 0.0, g[..., :2])
         return d, g
 
+    def _segment_argmin(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        if not _compiled:
+            return super()._segment_argmin(a, b)
+        return self._compiled_argmin(_segment_kernel.CYLINDER, np.array([self.radius_m, self.length_m, 0.0]), a, b)
+
     def _local_value(self, p: np.ndarray) -> np.ndarray:
-        dr = np.hypot(p[..., 0], p[..., 1]) - self.radius_m
+        # sqrt(x^2 + y^2) rather than hypot (no overflow at metre scale; hypot costs ~20 ns in C)
+        dr = np.sqrt(p[..., 0] * p[..., 0] + p[..., 1] * p[..., 1]) - self.radius_m
         dz = np.abs(p[..., 2]) - 0.5 * self.length_m
-        return np.hypot(np.maximum(dr, 0.0), np.maximum(dz, 0.0)) + np.minimum(np.maximum(dr, dz), 0.0)
+        ro, zo = np.maximum(dr, 0.0), np.maximum(dz, 0.0)
+        return np.sqrt(ro * ro + zo * zo) + np.minimum(np.maximum(dr, dz), 0.0)
 
 
 @dataclass(frozen=True, eq=False)
@@ -289,6 +320,11 @@ class Box(Obstacle):
         face = np.argmax(q, axis=-1)
         g_in = s * (np.arange(3) == face[..., None])
         return outside + inside, np.where(is_out[..., None], g_out, g_in)
+
+    def _segment_argmin(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        if not _compiled:
+            return super()._segment_argmin(a, b)
+        return self._compiled_argmin(_segment_kernel.BOX, np.asarray(self.size_m, dtype=float), a, b)
 
     def _local_value(self, p: np.ndarray) -> np.ndarray:
         q = np.abs(p) - self._half

@@ -144,3 +144,31 @@ def test_from_config_and_validation():
         Box(CENTER, 2 * np.eye(3), "bad", size_m=(1.0, 1.0, 1.0))
     with pytest.raises(ValueError, match="center_m"):
         Box(np.array([np.nan, 0.0, 0.0]), np.eye(3), "bad", size_m=(1.0, 1.0, 1.0))
+
+
+@pytest.mark.parametrize("obs", [o for o in shapes() if isinstance(o, (Box, Cylinder))], ids=lambda o: o.kind)
+def test_the_compiled_search_finds_the_same_closest_points_as_its_numpy_definition(obs):
+    """_segment_kernel.c runs the same golden-section steps as Obstacle._segment_argmin."""
+    from hlrobot.planning import obstacles as ob
+
+    rng = np.random.default_rng(7)
+    a = obs.center_m + rng.normal(size=(400, 3)) * 0.25
+    b = a + rng.normal(size=(400, 3)) * 0.2
+    b[:5] = a[:5]  # degenerate segments (points)
+    a[5:10] = obs.center_m  # segments starting inside
+    previous = ob.use_compiled_search(True)
+    try:
+        compiled = obs._segment_argmin(a, b)
+        ob.use_compiled_search(False)
+        reference = obs._segment_argmin(a, b)
+    finally:
+        ob.use_compiled_search(previous)
+    np.testing.assert_allclose(compiled, reference, rtol=0, atol=1e-12)
+    assert ((compiled >= 0.0) & (compiled <= 1.0)).all()
+
+
+def test_the_value_only_sdf_is_the_sdf():
+    rng = np.random.default_rng(3)
+    for obs in shapes():
+        p = rng.normal(size=(500, 3)) * 0.3
+        np.testing.assert_allclose(obs._local_value(p), obs._local_sdf(p)[0], rtol=0, atol=1e-15)

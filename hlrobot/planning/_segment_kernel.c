@@ -1,0 +1,156 @@
+/* The golden-section search of Obstacle._segment_argmin (obstacles.py) for boxes and cylinders, in C.
+ *
+ * Why C: the search evaluates the obstacle's sdf 27 times along every link segment; in numpy
+ * each evaluation is ~10 array calls, so the planner's cost function spent ~0.3 ms of call
+ * overhead per obstacle on a few microseconds of arithmetic (67 % of Alg. 1's time in the
+ * profile). The numpy form in obstacles.py stays the definition; tests hold the two to the
+ * same u (the same steps in the same order: results agree to rounding).
+ *
+ * argmin(kind, size, center, rotation, a, b, out_u, iterations)
+ *   kind 0 box (size = full edge lengths x y z), 1 cylinder (size = radius, height, unused);
+ *   center (3), rotation (3 x 3, world from local, row-major), a, b (n x 3 world points),
+ *   out_u (n): where on each segment a-b the sdf is smallest, in [0, 1].
+ */
+#define PY_SSIZE_T_CLEAN
+#include <Python.h>
+#include <math.h>
+#include <string.h>
+
+enum { KIND_BOX = 0, KIND_CYLINDER = 1 };
+
+static double box_value(const double *p, const double *half) {
+    double s = 0.0, m = -INFINITY;
+    for (int i = 0; i < 3; i++) {
+        double q = fabs(p[i]) - half[i];
+        if (q > m) m = q;
+        if (q > 0.0) s += q * q;
+    }
+    return sqrt(s) + (m < 0.0 ? m : 0.0);
+}
+
+static double cylinder_value(const double *p, const double *size) {
+    double dr = sqrt(p[0] * p[0] + p[1] * p[1]) - size[0];
+    double dz = fabs(p[2]) - 0.5 * size[1];
+    double m = dr > dz ? dr : dz, ro = dr > 0.0 ? dr : 0.0, zo = dz > 0.0 ? dz : 0.0;
+    return sqrt(ro * ro + zo * zo) + (m < 0.0 ? m : 0.0);
+}
+
+typedef double (*value_fn)(const double *, const double *);
+
+static double along(value_fn f, const double *size, const double *a, const double *ab, double u) {
+    double p[3] = {a[0] + u * ab[0], a[1] + u * ab[1], a[2] + u * ab[2]};
+    return f(p, size);
+}
+
+static double search(value_fn f, const double *size, const double *a, const double *ab, int iterations) {
+    const double r = (sqrt(5.0) - 1.0) / 2.0;
+    double lo = 0.0, hi = 1.0;
+    double x1 = hi - r * (hi - lo), x2 = lo + r * (hi - lo);
+    double f1 = along(f, size, a, ab, x1), f2 = along(f, size, a, ab, x2);
+    for (int k = 0; k < iterations; k++) {
+        if (f1 <= f2) { /* the minimum lies in [lo, x2] */
+            hi = x2;
+            x2 = x1;
+            x1 = hi - r * (hi - lo);
+            f2 = f1;
+            f1 = along(f, size, a, ab, x1);
+        } else {
+            lo = x1;
+            x1 = x2;
+            x2 = lo + r * (hi - lo);
+            f1 = f2;
+            f2 = along(f, size, a, ab, x2);
+        }
+    }
+    /* the ends are candidates too; ties keep the first of 0, u, 1 (as numpy's argmin) */
+    double u = 0.5 * (lo + hi), best = 0.0, fb = along(f, size, a, ab, 0.0);
+    double fu = along(f, size, a, ab, u), f1e = along(f, size, a, ab, 1.0);
+    if (fu < fb) { best = u; fb = fu; }
+    if (f1e < fb) best = 1.0;
+    return best;
+}
+
+static int get(PyObject *obj, Py_buffer *b, Py_ssize_t n, int writable, const char *name) {
+    if (PyObject_GetBuffer(obj, b, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT | (writable ? PyBUF_WRITABLE : 0)) != 0) return -1;
+    if (b->itemsize != sizeof(double) || b->format == NULL || strcmp(b->format, "d") != 0 || (n >= 0 && b->len != n * (Py_ssize_t)sizeof(double))) {
+        PyErr_Format(PyExc_ValueError, "argmin: %s must be %zd contiguous float64, got %zd bytes", name, n, b->len);
+        PyBuffer_Release(b);
+        return -1;
+    }
+    return 0;
+}
+
+static PyObject *argmin(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
+    (void)self;
+    if (nargs != 8) {
+        PyErr_Format(PyExc_TypeError, "argmin(kind, size, center, rotation, a, b, out_u, iterations) takes 8 arguments, got %zd", nargs);
+        return NULL;
+    }
+    long kind = PyLong_AsLong(args[0]);
+    long iterations = PyLong_AsLong(args[7]);
+    if (PyErr_Occurred()) return NULL;
+    if (kind != KIND_BOX && kind != KIND_CYLINDER) {
+        PyErr_Format(PyExc_ValueError, "argmin: unknown kind %ld (0 box, 1 cylinder)", kind);
+        return NULL;
+    }
+    if (iterations < 0 || iterations > 200) {
+        PyErr_Format(PyExc_ValueError, "argmin: iterations %ld not allowed; allowed: 0 to 200", iterations);
+        return NULL;
+    }
+    Py_buffer bs, bc, bR, ba, bb, bu;
+    if (get(args[1], &bs, 3, 0, "size") < 0) return NULL;
+    if (get(args[2], &bc, 3, 0, "center") < 0) goto e1;
+    if (get(args[3], &bR, 9, 0, "rotation") < 0) goto e2;
+    if (get(args[6], &bu, -1, 1, "out_u") < 0) goto e3;
+    Py_ssize_t n = bu.len / (Py_ssize_t)sizeof(double);
+    if (get(args[4], &ba, 3 * n, 0, "a") < 0) goto e4;
+    if (get(args[5], &bb, 3 * n, 0, "b") < 0) goto e5;
+    const double *size = bs.buf, *c = bc.buf, *R = bR.buf, *A = ba.buf, *B = bb.buf;
+    double *u = bu.buf;
+    value_fn f = kind == KIND_BOX ? box_value : cylinder_value;
+    double half[3] = {0.5 * size[0], 0.5 * size[1], 0.5 * size[2]};
+    const double *sz = kind == KIND_BOX ? half : size;
+    for (Py_ssize_t i = 0; i < n; i++) {
+        /* local frame: p_local = (p - c) @ R, as obstacles.py */
+        double a[3], b[3], ab[3];
+        for (int j = 0; j < 3; j++) {
+            a[j] = (A[3 * i] - c[0]) * R[j] + (A[3 * i + 1] - c[1]) * R[3 + j] + (A[3 * i + 2] - c[2]) * R[6 + j];
+            b[j] = (B[3 * i] - c[0]) * R[j] + (B[3 * i + 1] - c[1]) * R[3 + j] + (B[3 * i + 2] - c[2]) * R[6 + j];
+        }
+        for (int j = 0; j < 3; j++) ab[j] = b[j] - a[j];
+        u[i] = search(f, sz, a, ab, (int)iterations);
+    }
+    PyBuffer_Release(&bb);
+    PyBuffer_Release(&ba);
+    PyBuffer_Release(&bu);
+    PyBuffer_Release(&bR);
+    PyBuffer_Release(&bc);
+    PyBuffer_Release(&bs);
+    Py_RETURN_NONE;
+e5:
+    PyBuffer_Release(&ba);
+e4:
+    PyBuffer_Release(&bu);
+e3:
+    PyBuffer_Release(&bR);
+e2:
+    PyBuffer_Release(&bc);
+e1:
+    PyBuffer_Release(&bs);
+    return NULL;
+}
+
+static PyMethodDef methods[] = {
+    {"argmin", (PyCFunction)(void (*)(void))argmin, METH_FASTCALL, "Golden-section argmin of a box's or cylinder's sdf along segments (see the module source)."},
+    {NULL, NULL, 0, NULL},
+};
+
+static struct PyModuleDef moduledef = {PyModuleDef_HEAD_INIT, "_segment_kernel", "Obstacle-segment closest points in C.", -1, methods};
+
+PyMODINIT_FUNC PyInit__segment_kernel(void) {
+    PyObject *m = PyModule_Create(&moduledef);
+    if (m == NULL) return NULL;
+    PyModule_AddIntConstant(m, "BOX", KIND_BOX);
+    PyModule_AddIntConstant(m, "CYLINDER", KIND_CYLINDER);
+    return m;
+}
