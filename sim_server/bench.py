@@ -86,7 +86,10 @@ def _minimal_remote_run(cycles: int, cycle_s: float, mount: str, cpus: tuple[int
             seq, n, t0, c0 = 0, 0, 0.0, 0.0
             try:
                 for _ in range(cycles + 20_000):  # command mode comes after a few hundred cycles
-                    _, krc = sock.recvfrom_into(buf)
+                    try:
+                        _, krc = sock.recvfrom_into(buf)
+                    except TimeoutError:
+                        raise RuntimeError(f"bench sim: no measurement from the emulator within 5 s ({n} cycles in command mode done)") from None
                     out[q_cmd[0] : q_cmd[0] + q_cmd[1]] = rx[q_msr[0] : q_msr[0] + q_msr[1]]  # hold where it is (float32 as is)
                     head.pack_into(tx.buffer, 0, seq, head.unpack_from(buf, 0)[0])
                     seq = (seq + 1) & 0xFFFF
@@ -134,6 +137,7 @@ def _driver_run(
     from hlrobot.driver.errors import ActivationError
     from hlrobot.config.driver import FriDriverConfig
     from hlrobot.driver import Command, CommandMode, RobotState
+    from hlrobot.driver.interface import ReadStatus
     from sim_server.process import start_sim_process
 
     drv = FriDriver(FriDriverConfig(local_port=0, krc_host="127.0.0.1", mailbox="stanford", strategy="joint_impedance", receive_timeout_s=0.2))
@@ -166,8 +170,15 @@ def _driver_run(
         cmd.joint_damping[:] = 0.7
         seq0 = state.seq
         t0, c0 = time.perf_counter(), time.process_time()
+        silent = 0
         for _ in range(cycles):
-            drv.read(state, 0.2)
+            if drv.read(state, 0.2) is ReadStatus.TIMEOUT:
+                silent += 1
+                if silent >= 25:
+                    gone = "it exited" if not sim.alive else "it is still running"
+                    raise RuntimeError(f"bench sim: no measurement from the emulator for 5 s in the driver pass ({gone})")
+                continue
+            silent = 0
             drv.write(cmd)
         wall, cpu = time.perf_counter() - t0, time.process_time() - c0
         robot_cycles = (state.seq - seq0) & 0xFFFF if cycles < 0xFFFF else cycles

@@ -163,6 +163,9 @@ def start_sim_process(
             stderr=subprocess.STDOUT,
             stdin=subprocess.DEVNULL,
             preexec_fn=_die_with_parent if sys.platform.startswith("linux") else None,
+            # its own session: a Ctrl-C in the terminal reaches only the parent, which stops it in
+            # order (a second SIGINT while it was already stopping made it abort without a summary)
+            start_new_session=True,
         )
     finally:
         log.close()

@@ -114,6 +114,6 @@ def build_runtime(
         safety=build_safety(cfg, model), watchdog=build_watchdog(cfg), telemetry=telemetry, inbox=inbox, hold=hold,
         read_timeout_s=cfg.driver.fri.receive_timeout_s, timing_ring_size=cfg.runtime.timing_ring_size, ee_frame=cfg.robot.ee_frame,
         max_tracking_error_m=cfg.runtime.max_tracking_error_m, tracking_error_cycles=cfg.runtime.tracking_error_cycles,
-        robot_clock_waits=robot_clock_waits(cfg),
+        robot_clock_waits=robot_clock_waits(cfg), max_silence_s=cfg.runtime.max_silence_s,
     )
     return Runtime(cfg, model, drv, ctrl, loop)

@@ -14,6 +14,7 @@ commands, link, watchdog and safety events are published, ``cmd/estop`` etc. are
 from __future__ import annotations
 
 import dataclasses
+import logging
 import signal
 from contextlib import contextmanager
 from dataclasses import dataclass, field
@@ -28,8 +29,10 @@ from hlrobot.app.execute import ExecutionResult, execute  # imported here, not b
 from hlrobot.app.jobs import run_in_process
 from hlrobot.runtime.realtime_setup import RealtimeSettings, RealtimeSetup, allowed_cpus, loop_cpu
 from hlrobot.runtime.worker_placement import WorkerPlacement
-from hlrobot.runtime.worker import Worker
+from hlrobot.runtime.worker import Worker, WorkerTimeout
 from hlrobot.runtime.telemetry import TelemetrySink
+
+log = logging.getLogger("hlrobot.app")
 
 
 #: GIL switch interval in the runtime process [s]: a thread (the bus's event publisher, Zenoh
@@ -83,17 +86,30 @@ class Session:
         the robot (in lockstep the robot's time stands still instead); without a worker, here."""
         if self.worker is None:
             return run_in_process(target, *args, **kwargs)
+        limit = self.runtime.config.runtime.job_timeout_s
         if self._warm_up is not None:
             warm, self._warm_up = self._warm_up, None
-            self.loop.run_until(warm)
+            self._wait_for(warm, "hlrobot.app.jobs:warm_up", limit)
         if self.placement is not None:
             self.placement.choose()  # beside the loop when someone else keeps the other CPUs busy
         job = self.worker.submit(target, *args, **kwargs)
         try:
-            return self.loop.run_until(job)
+            return self._wait_for(job, target, limit)
         finally:
             if len(self.job_log) < 10_000:
                 self.job_log.append((target, job.elapsed_s))
+
+    def _wait_for(self, job: Any, target: str, limit_s: float) -> Any:
+        """The job's result; a hung worker is killed after ``limit_s`` and named in the error."""
+        try:
+            return self.loop.run_until(job, timeout_s=limit_s)
+        except WorkerTimeout:
+            pid = self.worker.proc.pid if self.worker is not None else None
+            if self.worker is not None:
+                self.worker.proc.kill()
+            raise WorkerTimeout(
+                f"job {target} did not finish within {limit_s:g} s (runtime.job_timeout_s); the worker process {pid} was killed"
+            ) from None
 
     @property
     def ik_seeds(self) -> list:
@@ -201,6 +217,7 @@ def _teardown(session: Session, rt: Any, setup: Any, sim: Any, worker: Any, runt
             step()
         except Exception as exc:  # each step runs; the errors are reported together below
             errors.append(exc)
+    _report_stalls(session, rt)
     if sim_lost:
         from sim_server.errors import SimProcessError
 
@@ -216,11 +233,21 @@ def _teardown(session: Session, rt: Any, setup: Any, sim: Any, worker: Any, runt
     for e in errors[1:]:
         first.add_note(f"also while stopping: {type(e).__name__}: {e}")
     if isinstance(body_error, (KeyboardInterrupt, SystemExit)):
-        return  # interrupted: the emulator got the same signal and ended; the interrupt propagates
+        return  # interrupted: the emulator was stopped above (it runs in its own session); the interrupt propagates
     if body_error is not None and not sim_lost:
         body_error.add_note(f"while stopping: {type(first).__name__}: {first}")
         return  # the body's error propagates
     raise first from None
+
+
+def _report_stalls(session: Session, rt: Any) -> None:
+    """The emulator logs its lockstep stalls into its own log, which goes with it: say them here."""
+    link = (session.sim_summary or {}).get("link") or {}
+    stalls = link.get("stalls") if isinstance(link, dict) else None
+    sim_cfg = rt.config.driver.simulator
+    if stalls and sim_cfg is not None:
+        log.warning("emulator: %d lockstep stall(s): no answer within %g s (driver.simulator.lockstep_answer_timeout_s); "
+                    "each stalled cycle counted as missed", stalls, sim_cfg.lockstep_answer_timeout_s)
 
 
 def with_simulator_timing(cfg: AppConfig, timing: str | None) -> AppConfig:

@@ -48,3 +48,17 @@ def open_tool_session(args: argparse.Namespace, login: str = "monitor"):
 
     bus, keys = bus_settings(args)
     return open_session(bus, "tool", args.zenoh_config, None if args.anonymous else login), bus, keys
+
+
+#: a tool that has received nothing for this long says so once (it keeps listening)
+SILENCE_HINT_S = 5.0
+
+
+def silence_hint(tool: str, args: argparse.Namespace, bus: BusConfig, expr: str) -> str:
+    """The one line a listening tool prints when nothing came in :data:`SILENCE_HINT_S`."""
+    from hlrobot.bus.session import runtime_listen_endpoints
+
+    where = args.zenoh_config or ", ".join(list(bus.connect) + runtime_listen_endpoints(bus)) or "no endpoint"
+    login = "its own file" if args.zenoh_config else ("none (--anonymous)" if args.anonymous else "monitor")
+    return (f"hlrobot {tool}: no sample on {expr} in {SILENCE_HINT_S:g} s ({where}, login {login}); still listening: "
+            "is a runtime publishing there, and was the login accepted?")

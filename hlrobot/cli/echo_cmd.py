@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 import time
 from collections import deque
@@ -45,24 +46,32 @@ class RateMeter:
 def _run(args: argparse.Namespace) -> int:
     import queue
 
-    from hlrobot.bus.tool_args import open_tool_session
+    from hlrobot.bus.tool_args import SILENCE_HINT_S, open_tool_session, silence_hint
 
-    session, _, keys = open_tool_session(args)
+    session, bus, keys = open_tool_session(args)
     expr = keys.resolve(args.keyexpr)
     inbox: queue.SimpleQueue = queue.SimpleQueue()
     # a tool, not the runtime: a callback thread is fine here, and lets the main thread time out
     sub = session.declare_subscriber(expr, lambda s: inbox.put((time.monotonic_ns(), str(s.key_expr), s.payload.to_bytes(), str(s.encoding))))
     print(f"hlrobot echo: listening on {expr}", file=sys.stderr, flush=True)
     meter, n, t_end = RateMeter(), 0, time.monotonic() + args.duration if args.duration > 0 else None
+    t_hint: float | None = time.monotonic() + SILENCE_HINT_S
     try:
         while not args.count or n < args.count:
             timeout = None if t_end is None else t_end - time.monotonic()
             if timeout is not None and timeout <= 0:
                 break
+            if t_hint is not None:
+                timeout = max(0.0, min(t_hint - time.monotonic(), timeout if timeout is not None else math.inf))
             try:
                 t_ns, key, payload, encoding = inbox.get(timeout=timeout)
             except queue.Empty:
+                if t_hint is not None and time.monotonic() >= t_hint:
+                    print(silence_hint("echo", args, bus, expr), file=sys.stderr, flush=True)
+                    t_hint = None
+                    continue
                 break
+            t_hint = None
             n += 1
             rate = meter.add(key, t_ns)
             print(f"{key}  [{rate:.1f} Hz]  ({encoding})")

@@ -38,7 +38,7 @@ def _run(args: argparse.Namespace) -> int:
     from hlrobot.bus.codec import PayloadError, decode, encode
     from hlrobot.bus.tool_args import open_tool_session
 
-    session, _, keys = open_tool_session(args, login="operator")
+    session, bus, keys = open_tool_session(args, login="operator")
     key = keys.cmd_estop if args.request == "estop" else keys.cmd_rearm
     req_id = uuid.uuid4().hex
     try:
@@ -52,7 +52,12 @@ def _run(args: argparse.Namespace) -> int:
         while not pub.matching_status.matching and time.monotonic() < deadline:  # wait for the runtime's subscriber
             time.sleep(0.01)
         if not pub.matching_status.matching:
-            print(f"hlrobot {args.request}: no runtime subscribes to {key} (is it running, and reachable?)", file=sys.stderr)
+            from hlrobot.bus.session import runtime_listen_endpoints
+
+            where = args.zenoh_config or ", ".join(list(bus.connect) + runtime_listen_endpoints(bus)) or "no endpoint"
+            login = "its own file" if args.zenoh_config else ("none (--anonymous)" if args.anonymous else "operator")
+            print(f"hlrobot {args.request}: no runtime subscribes to {key} within {args.timeout:g} s ({where}, login {login}): "
+                  "not running, unreachable, or the login was refused (`hlrobot bus init` shows the logins)", file=sys.stderr)
             return 3
         source = f"hlrobot {args.request}@{socket.gethostname()}:{os.getpid()}"
         pub.put(encode(args.request, {"source": source, "reason": args.reason, "t_ns": time.monotonic_ns(), "id": req_id}))

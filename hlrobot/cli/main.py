@@ -61,11 +61,18 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"hlrobot {args.command}: interrupted", file=sys.stderr)
         return 130
+    except ValueError as exc:
+        bus_errors = sys.modules.get("hlrobot.bus.session")
+        if bus_errors is None or not isinstance(exc, bus_errors.BusConfigError):
+            raise
+        print(f"hlrobot {args.command}: bus: {exc}", file=sys.stderr)  # a bad Zenoh file, logins, or no endpoint
+        return 2
     except RuntimeError as exc:
         if not _is_operational(exc):
             raise  # a bug: keep the traceback
         print(f"hlrobot {args.command}: {exc}", file=sys.stderr)
-        if "quality" in str(exc) or "missing answers" in str(exc):
+        headline = str(exc).split(" (", 1)[0]  # the diagnostics in parentheses always name quality=
+        if "quality" in headline or "missing answers" in headline:
             print(
                 "  the FRI link lost quality: this host could not hold the emulator's realtime cycle "
                 "(see `hlrobot bench loop`); `--timing lockstep` runs the same controller over FRI in simulated time",
@@ -77,7 +84,8 @@ def main(argv: list[str] | None = None) -> int:
 def _is_operational(exc: BaseException) -> bool:
     """Failures of the robot or its link (typed by cause), reported without a traceback."""
     types = []
-    for module, name in (("hlrobot.driver.errors", "DriverError"), ("hlrobot.app.execute", "ExecutionError"), ("sim_server.errors", "SimError")):
+    for module, name in (("hlrobot.driver.errors", "DriverError"), ("hlrobot.app.execute", "ExecutionError"), ("sim_server.errors", "SimError"),
+                         ("hlrobot.runtime.worker", "WorkerError")):
         mod = sys.modules.get(module)  # not imported: cannot have been raised
         if mod is not None:
             types.append(getattr(mod, name))

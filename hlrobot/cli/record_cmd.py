@@ -9,6 +9,7 @@ dropped). Stops on Ctrl-C/SIGTERM, ``--count`` or ``--duration``, writing what i
 from __future__ import annotations
 
 import argparse
+import math
 import signal
 import sys
 import time
@@ -35,12 +36,12 @@ def _run(args: argparse.Namespace) -> int:
     import queue
 
     from hlrobot.bus.recording import RecordingWriter
-    from hlrobot.bus.tool_args import open_tool_session
+    from hlrobot.bus.tool_args import SILENCE_HINT_S, open_tool_session, silence_hint
 
     if args.chunk_messages < 1 or not args.chunk_s > 0:
         print(f"hlrobot record: --chunk-messages must be >= 1 and --chunk-s > 0 (got {args.chunk_messages}, {args.chunk_s})", file=sys.stderr)
         return 2
-    session, _, keys = open_tool_session(args)
+    session, bus, keys = open_tool_session(args)
     expr = keys.resolve(args.keyexpr)
     inbox: queue.SimpleQueue = queue.SimpleQueue()
     stop = []
@@ -49,9 +50,13 @@ def _run(args: argparse.Namespace) -> int:
     sub = session.declare_subscriber(expr, lambda s: inbox.put((time.monotonic_ns(), str(s.key_expr), s.payload.to_bytes(), str(s.encoding))))
     print(f"hlrobot record: {expr} -> {args.out}", file=sys.stderr, flush=True)
     n, t_end = 0, time.monotonic() + args.duration if args.duration > 0 else None
+    t_hint: float | None = time.monotonic() + SILENCE_HINT_S
     try:
         while not stop and (not args.count or n < args.count):
-            wait = writer.seconds_until_due() or args.chunk_s
+            if t_hint is not None and n == 0 and time.monotonic() >= t_hint:
+                print(silence_hint("record", args, bus, expr), file=sys.stderr, flush=True)
+                t_hint = None
+            wait = min(writer.seconds_until_due() or args.chunk_s, 1.0 if t_hint is not None else math.inf)
             if t_end is not None:
                 wait = min(wait, t_end - time.monotonic())
                 if wait <= 0:

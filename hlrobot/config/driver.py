@@ -33,8 +33,8 @@ class FriDriverConfig:
         "ok", doc="link quality the KRC must report before the driver asks the KRL program to start command mode"
     )
     receive_timeout_s: float = param(
-        0.02, lo=0.001, hi=130.0, unit="s", doc="longest a read may block (against the emulator in lockstep at least twice its stall timeout, "
-        "lockstep_answer_timeout_s)",
+        0.02, lo=0.001, hi=130.0, unit="s", doc="longest a read may block; against the emulator in lockstep the runtime raises it to "
+        "2 x lockstep_answer_timeout_s + 0.1 s (20.1 s by default), its one stall limit",
     )
     wait_slice_s: float = param(
         0.0, lo=0.0, hi=0.01, unit="s",
@@ -42,7 +42,10 @@ class FriDriverConfig:
         "one poll() until the measurement or the read timeout. Slices wake the thread every wait_slice_s: on the 2-vCPU dev VM 50 us slices "
         "cost ~250 us of CPU per 1 ms cycle (each wake-up of a halted virtual CPU is expensive) and did not shorten the answer latency",
     )
-    activate_timeout_s: float = param(15.0, lo=0.1, hi=120.0, unit="s")
+    activate_timeout_s: float = param(
+        15.0, lo=0.1, hi=120.0, unit="s",
+        doc="longest the MON -> CMD handshake may take (then one line says why it failed); in lockstep at least 2 x the read timeout (40.2 s)",
+    )
     hold_stiffness_nm_rad: float = param(1000.0, lo=0.0, hi=5000.0, unit="Nm/rad", doc="joint stiffness of a safe hold")
     hold_damping: float = param(0.7, lo=0.0, hi=1.0, doc="normalized joint damping of a safe hold")
     hold_cart_stiffness_n_m: float = param(2000.0, lo=0.0, hi=5000.0, unit="N/m", doc="translational Cartesian stiffness of a safe hold")

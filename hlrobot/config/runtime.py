@@ -63,6 +63,15 @@ class RuntimeConfig:
         "the other CPUs more than a quarter busy (a CPU-bound neighbour would otherwise be moved onto the loop's CPU by the kernel; "
         "see hlrobot/runtime/worker_placement.py)",
     )
+    job_timeout_s: float = param(
+        120.0, lo=1.0, hi=86400.0, unit="s",
+        doc="longest a worker job (IK, planning, building a reference) may take; then the worker is killed and the command ends with that reason",
+    )
+    max_silence_s: float = param(
+        2.0, lo=0.05, hi=600.0, unit="s",
+        doc="the runtime gives up (one line: lost the robot) after this long without a valid measurement (in lockstep counted in read "
+        "timeouts: one 20.1 s lockstep read is already longer)",
+    )
     timing_ring_size: int = param(65536, lo=16, hi=10_000_000, doc="cycles of timing kept for benchmarks and telemetry")
     max_tracking_error_m: float = param(0.05, lo=0.001, hi=1.0, unit="m", doc="a motion whose EE is farther than this from its reference ...")
     tracking_error_cycles: int = param(100, lo=1, hi=100000, doc="... for this many cycles in a row is aborted (the robot holds): it cannot follow")

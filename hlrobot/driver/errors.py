@@ -22,3 +22,8 @@ class ConfigureError(DriverError):
 
 class ActivationError(DriverError):
     """The robot did not reach command mode (timeout, quality too low, refused by the robot)."""
+
+
+class LinkLostError(DriverError):
+    """No valid measurement from the robot for longer than the runtime waits (the KRC or the
+    emulator stopped sending, or exited); the message says for how long and since when."""

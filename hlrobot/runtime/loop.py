@@ -23,6 +23,12 @@ cycle writes a safe hold (if the cycle's answer was not sent yet), asks the driv
 command mode while it keeps answering, and then propagates.
 
 Lifecycle: ``configure`` -> ``activate`` -> ``run``/``step`` ... -> ``deactivate`` -> ``close``.
+
+``run`` never waits silently: without a valid measurement for ``max_silence_s`` (host clock;
+when the robot's clock waits for answers, counted in read timeouts instead, and the lockstep read
+timeout of 20.1 s is already the generous stall limit), it raises
+:class:`~hlrobot.driver.errors.LinkLostError` naming how long and since which robot time (a
+running motion was aborted before that).
 """
 
 from __future__ import annotations
@@ -39,6 +45,7 @@ from hlrobot.control.joint_hold import JointHold
 from hlrobot.control.reference import Reference
 from hlrobot.control.reference_player import ReferencePlayer
 from hlrobot.driver.command import Command
+from hlrobot.driver.errors import LinkLostError
 from hlrobot.driver.interface import Driver, ReadStatus
 from hlrobot.driver.state import InterfaceMode, RobotState
 from hlrobot.model.arm_model import ArmModel
@@ -138,6 +145,7 @@ class ControlLoop:
         ee_frame: str = "flange",
         clock_ns: Callable[[], int] = time.monotonic_ns,
         robot_clock_waits: bool = False,
+        max_silence_s: float = 2.0,
     ) -> None:
         self.driver = driver
         self.model = model
@@ -157,6 +165,9 @@ class ControlLoop:
         #: the robot's clock waits for each answer (the emulator in lockstep): work between cycles
         #: costs no robot time, and a read timeout is a stall of the robot's side, not a lost cycle
         self.robot_clock_waits = bool(robot_clock_waits)
+        if not (math.isfinite(max_silence_s) and max_silence_s > 0.0):
+            raise ValueError(f"max_silence_s {max_silence_s!r} not allowed; allowed: a number of seconds > 0")
+        self.max_silence_s = float(max_silence_s)
         self.state = RobotState(nq=model.nq)
         self.command = Command(mode=controller.mode, nq=model.nq)
         self.reference = Reference(nq=model.nq)
@@ -266,7 +277,8 @@ class ControlLoop:
                 # it now, so run(until_motion_done=True) returns even when the robot went silent
                 if self.motion is None:
                     self.motion, self._pending_motion = self._pending_motion, None
-                self._finish_motion(MotionStatus.ABORTED, "watchdog: " + self.watchdog.trip_reason.value)
+                wd = self.watchdog
+                self._finish_motion(MotionStatus.ABORTED, f"watchdog: {wd.trip_reason.value}" + (f": {wd.trip_detail}" if wd.trip_detail else ""))
             return status
         t0 = self._clock_ns()
         written = False
@@ -336,8 +348,19 @@ class ControlLoop:
         if not self._active:
             raise LoopError("run() before activate(): configure and activate the loop first")
         start = self.cycle
+        clock, limit_ns = self._clock_ns, int(self.max_silence_s * 1e9)
+        last_ok, timeouts = clock(), 0
         while True:
-            self.step()
+            status = self.step()
+            if status is ReadStatus.TIMEOUT or status is ReadStatus.REJECTED:
+                if self.robot_clock_waits:  # lockstep: silence counted in read timeouts, not on the wall clock
+                    timeouts += status is ReadStatus.TIMEOUT
+                    if timeouts * self.read_timeout_s >= self.max_silence_s:
+                        self._raise_link_lost(timeouts * self.read_timeout_s, max_cycles, start)
+                elif clock() - last_ok > limit_ns:
+                    self._raise_link_lost((clock() - last_ok) / 1e9, max_cycles, start)
+            else:
+                last_ok, timeouts = clock(), 0
             if max_cycles is not None and self.cycle - start >= max_cycles:
                 break
             if until_motion_done and self.motion is None and self._pending_motion is None:
@@ -346,7 +369,16 @@ class ControlLoop:
                 break
         return self.cycle - start
 
-    def run_until(self, pending: Pending[T], *, max_cycles: int | None = None) -> T:
+    def _raise_link_lost(self, silent_s: float, max_cycles: int | None, start: int) -> None:
+        waiting = f" while waiting for {max_cycles} measurements ({self.cycle - start} came)" if max_cycles is not None else ""
+        if self.robot_clock_waits:
+            what = f"no measurement for {silent_s:g} s (the robot's clock waits for answers: it stalled or exited)"
+        else:
+            what = f"no valid measurement for {silent_s:.1f} s (runtime.max_silence_s {self.max_silence_s:g} s)"
+        last = f"the last at robot time {self.state.t_s:.3f} s, cycle {self.cycle}" if self.cycle else "none since the start"
+        raise LinkLostError(f"lost the robot: {what}{waiting}; {last}")
+
+    def run_until(self, pending: Pending[T], *, max_cycles: int | None = None, timeout_s: float | None = None) -> T:
         """Keep answering the robot until ``pending`` (a worker job) is done; return its result.
 
         Planning, IK or building a reference takes longer than a cycle, and the robot must get its
@@ -354,11 +386,21 @@ class ControlLoop:
         -- holding, or continuing the current motion -- and polls the job once per cycle. When the
         robot's clock waits for each answer (``robot_clock_waits``: the emulator in lockstep) no
         cycle runs at all: the robot's time stands still while the job runs, so the result does not
-        depend on how long the job took (or on the machine's load). Exceptions of the job propagate.
+        depend on how long the job took (or on the machine's load). Exceptions of the job propagate;
+        a job not done within ``timeout_s`` (host clock, in lockstep too: the one stall limit) raises
+        :class:`~hlrobot.runtime.worker.WorkerTimeout`.
         """
         if self._active and not self.robot_clock_waits:
-            self.run(stop=pending.done, max_cycles=max_cycles)
-        return pending.result()
+            if timeout_s is None:
+                self.run(stop=pending.done, max_cycles=max_cycles)
+            else:
+                clock, give_up = self._clock_ns, self._clock_ns() + int(timeout_s * 1e9)
+                self.run(stop=lambda: pending.done() or clock() > give_up, max_cycles=max_cycles)
+                if not pending.done():
+                    from hlrobot.runtime.worker import WorkerTimeout
+
+                    raise WorkerTimeout(f"did not finish within {timeout_s:g} s")
+        return pending.result(timeout_s)
 
     # ---- internals ------------------------------------------------------------------------------
     def _ee_error_m(self, state: RobotState, ref: Reference) -> float:

@@ -113,7 +113,10 @@ class Job:
             self.worker._job = None
 
     def _fail(self, why: str) -> None:
-        code = self.worker.proc.poll()
+        try:  # EOF comes a moment before the exit status: wait briefly so the message can name it
+            code = self.worker.proc.wait(1.0)
+        except subprocess.TimeoutExpired:
+            code = None
         self._outcome = ("error", WorkerError(f"job {self.name}: {why}" + (f" (exit code {code})" if code is not None else "")), "")
         self.t_done = time.monotonic()
         self.worker._job = None
@@ -125,7 +128,7 @@ class Job:
         while not self.done():
             left = None if give_up is None else give_up - time.monotonic()
             if left is not None and left <= 0:
-                raise WorkerTimeout(f"job {self.name} did not finish within {timeout_s:g} s")
+                raise WorkerTimeout(f"did not finish within {timeout_s:g} s")
             select.select((fd,), (), (), left)
         kind, value, trace = self._outcome  # type: ignore[misc]
         if kind == "ok":
@@ -160,6 +163,7 @@ class Worker:
         proc = subprocess.Popen(
             cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=None, close_fds=True,
             preexec_fn=_die_with_parent if sys.platform.startswith("linux") else None,
+            start_new_session=True,  # Ctrl-C reaches the parent only (no KeyboardInterrupt trace from here)
         )
         _grow_pipe(proc.stdin.fileno())  # type: ignore[union-attr]
         _grow_pipe(proc.stdout.fileno())  # type: ignore[union-attr]

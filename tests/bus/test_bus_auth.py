@@ -145,3 +145,21 @@ def test_auth_none_is_open_to_anyone():
         anon.close()
     finally:
         runtime.close()
+
+
+def test_tools_that_reach_nobody_say_so_with_the_endpoint_and_login(capsys):
+    ep = f"tcp/127.0.0.1:{free_port()}"  # nobody listens there
+    assert main(["estop", "--connect", ep, "--timeout", "0.5"]) == 3
+    err = capsys.readouterr().err
+    assert f"no runtime subscribes to hlrobot/lwr/cmd/estop within 0.5 s ({ep}, login operator)" in err
+    assert main(["echo", "state", "--connect", ep, "--duration", "6"]) == 0
+    err = capsys.readouterr().err
+    assert f"no sample on hlrobot/lwr/state in 5 s ({ep}, login monitor); still listening" in err
+
+
+def test_a_bus_that_cannot_be_opened_is_one_line_not_a_traceback(tmp_path, capsys):
+    bad = tmp_path / "bad.json5"
+    bad.write_text("{ mode: ")
+    assert main(["echo", "state", "--zenoh-config", str(bad), "--duration", "0.1"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("hlrobot echo: bus: ") and "not a valid Zenoh config" in err and "Traceback" not in err

@@ -230,3 +230,41 @@ def test_a_motion_the_robot_cannot_follow_is_aborted_and_the_arm_holds(arm):
     assert motion.recorder.n < 1000  # long before the reference ends
     loop.run(max_cycles=2)  # the abort takes effect from the next cycle on: the hold, not the controller
     assert drv.last_command.joint_stiffness.min() > 0.0 and ctrl.updates == 1 + motion.recorder.n  # 1: the cycle before the motion
+
+
+def test_run_does_not_wait_silently_for_measurements_that_never_come(arm):
+    """run(max_cycles=5) before a motion used to loop forever when the robot stopped sending."""
+    from hlrobot.driver.errors import DriverError, LinkLostError
+
+    t = [0]
+
+    def clock() -> int:  # each call 10 ms later: the loop's own clock, no waiting in the test
+        t[0] += 10_000_000
+        return t[0]
+
+    drv = MockDriver(Q0, model=lwr4_model("industrial"))
+    loop = ControlLoop(drv, arm, JointImpedance(arm, [300.0] * 7, [30.0] * 7), safety=SafetyFilter(arm.limits.tau_max_nm),
+                       watchdog=Watchdog(3), clock_ns=clock, max_silence_s=0.5)
+    loop.configure()
+    loop.activate()
+    loop.run(max_cycles=3)
+    drv.fail_next_reads = 10**9
+    with pytest.raises(LinkLostError, match=r"lost the robot: no valid measurement for 0\.5 s .*while waiting for 5 measurements \(0 came\); the last at robot time") as err:
+        loop.run(max_cycles=5)
+    assert isinstance(err.value, DriverError)  # reported as one line by the CLI
+    assert drv.fail_next_reads > 10**9 - 1000  # it gave up after ~50 reads, not millions
+
+
+def test_in_lockstep_one_read_timeout_is_the_stall_limit(arm):
+    from hlrobot.driver.errors import LinkLostError
+
+    drv = MockDriver(Q0, model=lwr4_model("industrial"))
+    loop = ControlLoop(drv, arm, JointImpedance(arm, [300.0] * 7, [30.0] * 7), safety=SafetyFilter(arm.limits.tau_max_nm),
+                       watchdog=Watchdog(3), robot_clock_waits=True, read_timeout_s=20.1)
+    loop.configure()
+    loop.activate()
+    loop.run(max_cycles=2)
+    drv.fail_next_reads = 1
+    with pytest.raises(LinkLostError, match=r"no measurement for 20\.1 s \(the robot's clock waits for answers: it stalled or exited\)"):
+        loop.run(stop=lambda: False)
+    assert loop.watchdog.tripped
