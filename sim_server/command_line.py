@@ -20,6 +20,16 @@ from typing import Any
 DEFAULT_CONFIG = "configs/sim.yaml"
 
 
+def _positive_seconds(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number; allowed: seconds > 0") from None
+    if not (v > 0.0 and v < float("inf")):
+        raise argparse.ArgumentTypeError(f"{text!r} not allowed; allowed: seconds > 0")
+    return v
+
+
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--config", default=DEFAULT_CONFIG, help=f"app config with a driver.simulator section (default {DEFAULT_CONFIG})")
     timing = p.add_mutually_exclusive_group()
@@ -29,7 +39,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--remote-host", help="where the FRI remote listens")
     p.add_argument("--remote-port", type=int, help="the FRI remote's port")
     p.add_argument("--mailbox", choices=["fri_first_app", "stanford"], help="KRL mailbox convention")
-    p.add_argument("--duration", type=float, help="stop after this much simulated time [s]")
+    p.add_argument("--duration", type=_positive_seconds, help="stop after this much simulated time [s]")
     p.add_argument("--viewer", action="store_true", help="open the MuJoCo viewer (needs a display)")
     p.add_argument("--status-every", type=float, default=0.0, metavar="S", help="log a status line every S wall seconds (0: never)")
     p.add_argument("--summary-json", type=Path, help="also write the summary to this JSON file")

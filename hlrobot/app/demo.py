@@ -66,8 +66,14 @@ def run_demo(opts: DemoOptions, say: Callable[[str], None] = print, progress=Non
     """Run the demo; returns the JSON-able result (``result["ok"]``: every target met)."""
     from hlrobot.cli.progress import Progress
 
-    opts.out_dir.mkdir(parents=True, exist_ok=True)
     cfg = with_simulator_timing(load_app_config(opts.config), opts.timing)
+    if cfg.driver.simulator is None:  # checked before anything is written or planned
+        from hlrobot.config.errors import ConfigError
+
+        raise ConfigError(cfg.source, "driver.simulator", None, "a simulator section (configs/sim.yaml has one)", "--with-sim needs it")
+    cfg.tasks.task(opts.task)  # KeyError naming the valid tasks, before the output folder exists
+    cfg.tasks.scene(opts.scene)
+    opts.out_dir.mkdir(parents=True, exist_ok=True)
     say(f"hlrobot demo: task {opts.task}, obstacles '{opts.scene}', mount {cfg.robot.mount.preset}, "
         f"emulator {cfg.driver.simulator.timing if cfg.driver.simulator else 'none'}; output in {opts.out_dir}")
 

@@ -148,7 +148,9 @@ def robot_session(
     bus: bool = False,
 ) -> Iterator[Session]:
     if with_sim and cfg.driver.simulator is None:
-        raise ValueError(f"{cfg.source}: --with-sim needs a driver.simulator section (configs/sim.yaml has one)")
+        from hlrobot.config.errors import ConfigError
+
+        raise ConfigError(cfg.source, "driver.simulator", None, "a simulator section (configs/sim.yaml has one)", "--with-sim needs it")
     rt = build_runtime(cfg, controller=controller, telemetry=telemetry, inbox=inbox)
     session = Session(rt)
     sim = None

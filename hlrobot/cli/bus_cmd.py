@@ -41,8 +41,11 @@ def _init(args: argparse.Namespace) -> int:
     folder = credentials.default_folder(bus.credentials_dir)
     try:
         creds, created = credentials.init(folder, runtime_listen_endpoints(bus) or list(bus.connect), force=args.force)
-    except (credentials.CredentialsError, OSError) as exc:
+    except credentials.CredentialsError as exc:
         print(f"hlrobot bus init: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:
+        print(f"hlrobot bus init: cannot write the logins in {folder}: {exc.strerror or exc}", file=sys.stderr)
         return 2
     print(f"{'created' if created else 'kept the existing'} bus logins in {folder}")
     print(f"  {creds.dictionary_file}  the runtime's dictionary (user:password; only you may read it)")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 import json
 from pathlib import Path
 
@@ -41,7 +42,11 @@ def _run(args: argparse.Namespace) -> int:
         timing=args.timing,
         plots=not (args.no_plots or args.quick), settle_s=0.0 if args.quick else 0.5,
     )
-    result = run_demo(opts)
+    try:
+        result = run_demo(opts)
+    except KeyError as exc:  # an unknown task or scene, named with the valid ones
+        print(f"hlrobot demo: {exc.args[0]}", file=sys.stderr)
+        return 2
     print("\nmetrics of the executed motion:")
     print(format_metrics(RunMetrics(**result["metrics"])))
     krc = result["link"].get("krc") or {}

@@ -16,13 +16,14 @@ from collections import deque
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    from hlrobot.cli.arg_types import non_negative_float, non_negative_int
     from hlrobot.bus.tool_args import add_bus_arguments
 
     p = sub.add_parser("echo", help="print the samples of a key expression on the bus (pretty JSON, rate per key)")
     p.add_argument("keyexpr", metavar="KEYEXPR", help="e.g. state, safety/event, '**' (everything of the robot; '*' is one level only), 'hlrobot/lwr/**'")
     p.add_argument("--raw", action="store_true", help="print payloads as received, one line each")
-    p.add_argument("--count", type=int, default=0, help="stop after N samples (0: run until Ctrl-C)")
-    p.add_argument("--duration", type=float, default=0.0, help="stop after this many seconds (0: no limit)")
+    p.add_argument("--count", type=non_negative_int, default=0, help="stop after N samples (0: run until Ctrl-C)")
+    p.add_argument("--duration", type=non_negative_float, default=0.0, help="stop after this many seconds (0: no limit)")
     add_bus_arguments(p)
     p.set_defaults(func=_run)
 

@@ -20,12 +20,13 @@ import uuid
 
 def register(sub: argparse._SubParsersAction) -> None:
     from hlrobot.bus.tool_args import add_bus_arguments
+    from hlrobot.cli.arg_types import positive_float
 
     for name, help_ in (("estop", "stop the arm: the runtime latches a safe hold (needs a re-arm to command again)"),
                         ("rearm", "clear a watchdog trip or e-stop (refused while its cause persists)")):
         p = sub.add_parser(name, help=help_)
         p.add_argument("--reason", default="", help="why (logged by the runtime and in the ack)")
-        p.add_argument("--timeout", type=float, default=5.0, help="seconds to wait for a runtime to acknowledge (default 5)")
+        p.add_argument("--timeout", type=positive_float, default=5.0, help="seconds to wait for a runtime to acknowledge (default 5)")
         add_bus_arguments(p)
         p.set_defaults(func=_run, request=name)
 

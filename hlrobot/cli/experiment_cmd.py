@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 import json
 from pathlib import Path
 
@@ -35,6 +36,17 @@ def _run(args: argparse.Namespace) -> int:
     bad = [m for m in args.mounts if m not in ("anthropomorphic", "industrial")]
     if bad:
         raise SystemExit(f"hlrobot experiment: unknown mount {bad[0]!r}; valid: anthropomorphic, industrial")
+    from hlrobot.config import load_app_config
+
+    tasks_cfg = load_app_config(args.config).tasks
+    try:  # before the first cell runs: a typo is one line, not a traceback minutes later
+        for t in args.tasks:
+            tasks_cfg.task(t)
+        for sc in args.obstacles:
+            tasks_cfg.scene(sc)
+    except KeyError as exc:
+        print(f"hlrobot experiment: {exc.args[0]}", file=sys.stderr)
+        return 2
     opts = ExperimentOptions(config=args.config, tasks=args.tasks, mounts=args.mounts, scenes=args.obstacles, timing=args.timing)
     n = len(opts.tasks) * len(opts.mounts) * len(opts.scenes)
     with Progress(f"experiment: {n} cells", total=n) as bar:

@@ -17,6 +17,7 @@ from pathlib import Path
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    from hlrobot.cli.arg_types import non_negative_float, non_negative_int
     from hlrobot.bus.tool_args import add_bus_arguments
 
     p = sub.add_parser("record", help="append a key expression's samples to a JSON Lines recording (crash-safe chunks)")
@@ -26,8 +27,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--out", type=Path, required=True, help="recording file (appended to if it exists)")
     p.add_argument("--chunk-messages", type=int, default=100, help="write+fsync every N samples (default 100)")
     p.add_argument("--chunk-s", type=float, default=0.5, help="... or every T seconds (default 0.5)")
-    p.add_argument("--count", type=int, default=0, help="stop after N samples (0: no limit)")
-    p.add_argument("--duration", type=float, default=0.0, help="stop after this many seconds (0: no limit)")
+    p.add_argument("--count", type=non_negative_int, default=0, help="stop after N samples (0: no limit)")
+    p.add_argument("--duration", type=non_negative_float, default=0.0, help="stop after this many seconds (0: no limit)")
     add_bus_arguments(p)
     p.set_defaults(func=_run)
 
@@ -41,12 +42,21 @@ def _run(args: argparse.Namespace) -> int:
     if args.chunk_messages < 1 or not args.chunk_s > 0:
         print(f"hlrobot record: --chunk-messages must be >= 1 and --chunk-s > 0 (got {args.chunk_messages}, {args.chunk_s})", file=sys.stderr)
         return 2
+    parent = args.out.expanduser().resolve().parent
+    if not parent.is_dir():
+        print(f"hlrobot record: --out {args.out}: the folder {parent} does not exist", file=sys.stderr)
+        return 2
     session, bus, keys = open_tool_session(args)
     expr = keys.resolve(args.keyexpr)
     inbox: queue.SimpleQueue = queue.SimpleQueue()
     stop = []
     signal.signal(signal.SIGTERM, lambda *_: stop.append(True))
-    writer = RecordingWriter(args.out, expr, args.chunk_messages, args.chunk_s)
+    try:
+        writer = RecordingWriter(args.out, expr, args.chunk_messages, args.chunk_s)
+    except OSError as exc:
+        session.close()
+        print(f"hlrobot record: --out {args.out}: cannot write there: {exc.strerror or exc}", file=sys.stderr)
+        return 2
     sub = session.declare_subscriber(expr, lambda s: inbox.put((time.monotonic_ns(), str(s.key_expr), s.payload.to_bytes(), str(s.encoding))))
     print(f"hlrobot record: {expr} -> {args.out}", file=sys.stderr, flush=True)
     n, t_end = 0, time.monotonic() + args.duration if args.duration > 0 else None

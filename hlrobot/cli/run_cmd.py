@@ -48,6 +48,25 @@ def _references(args: argparse.Namespace, cfg, session):
     return session.run_job("hlrobot.app.jobs:plan_references", cfg, args.task, args.obstacles, args.task)
 
 
+def _check_inputs(args: argparse.Namespace, cfg) -> str:
+    """What is wrong with --task/--obstacles/--trajectory (empty: nothing)."""
+    if args.task is not None or args.obstacles != "none":
+        try:
+            if args.task is not None:
+                cfg.tasks.task(args.task)
+            cfg.tasks.scene(args.obstacles)
+        except KeyError as exc:
+            return str(exc.args[0])
+    if args.trajectory is not None:
+        from hlrobot.control.trajectory import TaskTrajectory
+
+        try:
+            TaskTrajectory.load(args.trajectory)
+        except (OSError, ValueError, KeyError, EOFError) as exc:
+            return f"{args.trajectory}: not a trajectory written by `hlrobot plan --out`: {exc}"
+    return ""
+
+
 def _run(args: argparse.Namespace) -> int:
     from hlrobot.app.execute import ExecutionError
     from hlrobot.app.session import robot_session, with_simulator_timing
@@ -55,6 +74,10 @@ def _run(args: argparse.Namespace) -> int:
     from hlrobot.runtime.report import format_metrics
 
     cfg = with_simulator_timing(load_app_config(args.config), args.timing)
+    problem = _check_inputs(args, cfg)  # before the robot is touched: a typo must not wait for a KRC
+    if problem:
+        print(f"hlrobot run: {problem}", file=sys.stderr)
+        return 2
     with robot_session(cfg, with_sim=args.with_sim) as s:
         traj, info = _references(args, cfg, s)
         print(f"hlrobot run: {info.get('source', args.task)}: {traj.duration_s:.2f} s of references, controller {cfg.controller.kind}", flush=True)
