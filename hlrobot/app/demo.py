@@ -44,22 +44,36 @@ class DemoOptions:
     settle_s: float = 0.5
 
 
+def _present(v: Any) -> bool:
+    return v is not None and not (isinstance(v, float) and not np.isfinite(v))
+
+
 def _target_rows(result: dict) -> list[dict]:
+    """The demo's targets. A value that is missing where the target applies fails ("no data");
+    the clearance and contact targets apply only to a scene with obstacles (``n/a`` otherwise)."""
     m, plan, sim = result["metrics"], result["plan"], result.get("simulator") or {}
     margin = plan.get("clearance_margin_m", 0.0)
     contacts = (sim.get("contacts") or {}).get("cycles_in_contact")
+    scene = bool(result.get("n_obstacles"))
+    hand, robot = plan.get("min_clearance_m"), result.get("robot_clearance_m")
     rows = [
         ("plan status", plan["status"], "ok", plan["status"] == "ok"),
-        ("planned hand clearance [m]", plan.get("min_clearance_m"), f">= {margin}", plan.get("min_clearance_m") is None or plan["min_clearance_m"] >= margin),
+        ("planned hand clearance [m]", hand, f">= {margin}", (_present(hand) and hand >= margin) if scene else None),
         ("motion", result["motion_status"], "completed", result["motion_status"] == "completed"),
         ("EE position error mean [m]", m["ee_position_error_mean_m"], f"< {TARGETS['ee_position_error_mean_m']}", m["ee_position_error_mean_m"] < TARGETS["ee_position_error_mean_m"]),
         ("EE orientation error mean [rad]", m["ee_orientation_error_mean_rad"], f"< {TARGETS['ee_orientation_error_mean_rad']}", m["ee_orientation_error_mean_rad"] < TARGETS["ee_orientation_error_mean_rad"]),
         ("EE speed peaks (executed, reference)", f"{m['ee_speed_peaks']}, {m['ee_reference_speed_peaks']}", "equal", m["ee_speed_peaks"] == m["ee_reference_speed_peaks"]),
-        ("robot clearance to the scene [m]", result.get("robot_clearance_m"), "> 0", result.get("robot_clearance_m") is None or result["robot_clearance_m"] > 0.0),
-        ("robot contacts with the scene [cycles]", contacts, "0", contacts in (0, None)),
+        ("robot clearance to the scene [m]", robot, "> 0", (_present(robot) and robot > 0.0) if scene else None),
+        ("robot contacts with the scene [cycles]", contacts, "0", (contacts == 0) if scene else None),
         ("watchdog trips", result["watchdog_trips"], "0", result["watchdog_trips"] == 0),
     ]
-    return [{"target": n, "value": v, "required": r, "met": bool(ok)} for n, v, r, ok in rows]
+    out = []
+    for name, value, required, ok in rows:
+        applies = ok is not None
+        out.append({"target": name, "value": value, "required": required if applies else "n/a: no obstacles",
+                    "met": bool(ok) if applies else True, "applies": applies,
+                    "missing": applies and not _present(value)})
+    return out
 
 
 def run_demo(opts: DemoOptions, say: Callable[[str], None] = print, progress=None) -> dict[str, Any]:
@@ -115,7 +129,7 @@ def run_demo(opts: DemoOptions, say: Callable[[str], None] = print, progress=Non
         "task": opts.task, "scene": opts.scene, "mount": cfg.robot.mount.preset,
         "plan": plan, "retarget_scale": refs.retargeter.map.scale,
         "motion_status": res.motion.status.value, "motion_reason": res.motion.reason, "motion_digest": res.motion.recorder.digest(),
-        "metrics": metrics.to_dict(), "robot_clearance_m": robot_clear,
+        "metrics": metrics.to_dict(), "robot_clearance_m": robot_clear, "n_obstacles": len(refs.obstacles_world),
         "timing_us": timing, "watchdog_trips": trips,
         "link": {"krc": link.get("krc"), "seq_gaps": link.get("seq_gaps"), "rejects_total": link.get("rejects_total")},
         "simulator": s.sim_summary, "figures": {},
@@ -170,6 +184,7 @@ def format_targets(result: dict) -> str:
     lines = []
     for r in rows:
         v = r["value"]
-        vs = f"{v:.4g}" if isinstance(v, float) else str(v)
-        lines.append(f"  {'ok  ' if r['met'] else 'MISS'} {r['target']:<{w}}  {vs:>12}  (target {r['required']})")
+        vs = "no data" if r.get("missing") else (f"{v:.4g}" if isinstance(v, float) else str(v))
+        mark = "n/a " if not r.get("applies", True) else ("ok  " if r["met"] else "MISS")
+        lines.append(f"  {mark} {r['target']:<{w}}  {vs:>12}  (target {r['required']})")
     return "\n".join(lines)

@@ -7,7 +7,10 @@
   the same zero-phase low-pass filter the human recordings went through (4th-order
   Butterworth, 10 Hz), so robot and human numbers compare, next to the reference's (204.8 for
   a minimum-jerk profile); SPARC of the executed speed; see :mod:`hlrobot.planning.metrics`;
-- speed peaks of the executed EE speed profile (1 = bell-shaped);
+- speed peaks of the executed EE speed, on the raw speed (finite differences of the measured
+  positions, no filter: a 10 Hz low-pass hid a 25 Hz, 4 mm ripple that tripled the peak speed),
+  counting peaks whose prominence is at least ``SPEED_PEAK_PROMINENCE`` (5 %) of the peak
+  speed (1 = bell-shaped); the peak speed is the raw one too;
 - controller compute time per cycle [us], p50 / p99 / max.
 """
 
@@ -45,6 +48,10 @@ class RunMetrics:
         return asdict(self)
 
 
+#: a speed peak counts when it rises at least this fraction of the peak speed above its surroundings
+SPEED_PEAK_PROMINENCE = 0.05
+
+
 def lowpass(x: np.ndarray, dt_s: float, cutoff_hz: float = 10.0) -> np.ndarray:
     """Zero-phase 4th-order Butterworth low-pass along axis 0 (returns x when too short)."""
     if x.shape[0] < 30 or cutoff_hz >= 0.5 / dt_s:
@@ -72,9 +79,9 @@ def compute_run_metrics(rec: dict[str, np.ndarray], t_motion_end_s: float | None
     e_elbow = np.linalg.norm(rec["p_elbow_ref"] - rec["p_elbow"], axis=1)[has_elbow]
     moving = t <= (t_motion_end_s if t_motion_end_s is not None else t[-1])
     t_m = t[moving]
-    p = lowpass(rec["p_ee"][moving], dt)
-    v = np.gradient(p, dt, axis=0)
-    speed = np.linalg.norm(v, axis=1)
+    raw_speed = np.linalg.norm(np.gradient(rec["p_ee"][moving], dt, axis=0), axis=1)
+    p = lowpass(rec["p_ee"][moving], dt)  # the jerk and SPARC compare with the (filtered) human recordings
+    speed = np.linalg.norm(np.gradient(p, dt, axis=0), axis=1)
     ref_speed = np.linalg.norm(rec["v_ee_ref"][moving, :3], axis=1)
     dj = dimensionless_jerk(t_m, p)
     dj_ref = dimensionless_jerk(t_m, rec["p_ee_ref"][moving])
@@ -91,9 +98,9 @@ def compute_run_metrics(rec: dict[str, np.ndarray], t_motion_end_s: float | None
         ee_log_dimensionless_jerk=float(-np.log(dj)) if dj > 0 else float("nan"),
         ee_reference_dimensionless_jerk=float(dj_ref),
         ee_sparc=float(sparc(speed, 1.0 / dt)),
-        ee_speed_peaks=int(speed_peaks(speed)),
-        ee_reference_speed_peaks=int(speed_peaks(ref_speed)),
-        ee_peak_speed_m_s=float(speed.max()),
+        ee_speed_peaks=int(speed_peaks(raw_speed, SPEED_PEAK_PROMINENCE)),
+        ee_reference_speed_peaks=int(speed_peaks(ref_speed, SPEED_PEAK_PROMINENCE)),
+        ee_peak_speed_m_s=float(raw_speed.max()),
         compute_us_p50=float(np.percentile(comp, 50)),
         compute_us_p99=float(np.percentile(comp, 99)),
         compute_us_max=float(comp.max()),
