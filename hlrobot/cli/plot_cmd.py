@@ -33,11 +33,12 @@ def render_tracking_png(series, out: Path, title: str = "") -> Path:
     t = series.t_s
     for k, axis in enumerate("xyz"):
         top, bottom = axes[0, k], axes[1, k]
-        top.plot(t, series.p_ref_m[:, k], "--", color="tab:blue", label="reference")
-        top.plot(t, series.p_m[:, k], "-", color="tab:red", label="real")
+        # the reference as a broad light band underneath, the executed line thin on top: where they
+        # agree (the goal) both stay visible, where they differ the band shows the reference
+        for ax, ref, real in ((top, series.p_ref_m[:, k], series.p_m[:, k]), (bottom, series.v_ref_m_s[:, k], series.v_m_s[:, k])):
+            ax.plot(t, ref, "-", color="tab:blue", linewidth=5.0, alpha=0.35, solid_capstyle="butt", zorder=1, label="reference")
+            ax.plot(t, real, "-", color="tab:red", linewidth=1.2, zorder=2, label="real")
         top.set_title(f"{axis}")
-        bottom.plot(t, series.v_ref_m_s[:, k], "--", color="tab:blue", label="reference")
-        bottom.plot(t, series.v_m_s[:, k], "-", color="tab:red", label="real")
         bottom.set_xlabel("t [s]")
         top.grid(True, alpha=0.3)
         bottom.grid(True, alpha=0.3)
