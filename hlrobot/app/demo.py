@@ -105,7 +105,7 @@ def run_demo(opts: DemoOptions, say: Callable[[str], None] = print, progress=Non
     cfg = dataclasses.replace(cfg, driver=dataclasses.replace(cfg.driver, simulator=sim_cfg, fri=fri))
 
     with Progress("[2/4] starting the emulator and the runtime") as p:
-        session_cm = robot_session(cfg, with_sim=True, bus=cfg.bus.enabled)
+        session_cm = robot_session(cfg, with_sim=True, bus=cfg.bus.enabled, events_prefix="hlrobot demo")
         s = session_cm.__enter__()
         p.done(f"command mode over FRI, {cfg.driver.fri.mailbox} mailbox")
     try:

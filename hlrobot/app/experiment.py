@@ -98,7 +98,8 @@ def run_experiment(opts: ExperimentOptions, progress: Callable[[int, int, Cell],
             sim = dataclasses.replace(cfg.driver.simulator, scene=list(world), local_port=0)
             fri = dataclasses.replace(cfg.driver.fri, local_port=0)
             cfg_s = dataclasses.replace(cfg, driver=dataclasses.replace(cfg.driver, fri=fri, simulator=sim))
-            with robot_session(cfg_s, with_sim=True) as s:
+            # on the bus like every command that moves the robot (e-stop, re-arm, state lines)
+            with robot_session(cfg_s, with_sim=True, bus=cfg_s.bus.enabled, events_prefix="hlrobot experiment") as s:
                 for c in group:
                     if c.task not in refs:
                         continue

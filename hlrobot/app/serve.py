@@ -73,7 +73,7 @@ def serve(cfg: AppConfig, *, with_sim: bool = False, say: Callable[[str], None] 
         loop.release_motions()
         return True, "ready: goals accepted"
 
-    with robot_session(cfg, with_sim=with_sim, bus=True) as s:
+    with robot_session(cfg, with_sim=with_sim, bus=True, events_prefix="hlrobot serve") as s:
         if s.bus is None:
             raise ValueError(f"{cfg.source}: hlrobot serve needs the bus (bus.enabled: true)")
         loop, inbox, tel = s.loop, s.bus.inbox, s.bus.telemetry

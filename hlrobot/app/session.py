@@ -75,6 +75,8 @@ class Session:
     job_log: list = field(default_factory=list)
     #: where each job ran (runtime.worker_placement), None without a pinned loop
     placement: WorkerPlacement | None = None
+    #: prints the runtime's state changes once (hlrobot.bus.event_lines), with the bus
+    event_lines: Any = None
     _warm_up: Any = None
 
     @property
@@ -146,6 +148,7 @@ def robot_session(
     inbox: Inbox | None = None,
     activate: bool = True,
     bus: bool = False,
+    events_prefix: str | None = None,
 ) -> Iterator[Session]:
     if with_sim and cfg.driver.simulator is None:
         from hlrobot.config.errors import ConfigError
@@ -172,7 +175,12 @@ def robot_session(
             from hlrobot.bus.runtime_bus import RuntimeBus
 
             # before activation: opening a session takes longer than the robot waits for an answer
-            runtime_bus = RuntimeBus.open(cfg.bus, cfg.robot.name, model=rt.model, ee_frame=cfg.robot.ee_frame)
+            lines = None
+            if events_prefix is not None:
+                from hlrobot.bus.event_lines import EventLines
+
+                lines = session.event_lines = EventLines(events_prefix)
+            runtime_bus = RuntimeBus.open(cfg.bus, cfg.robot.name, model=rt.model, ee_frame=cfg.robot.ee_frame, event_lines=lines)
             runtime_bus.attach(rt.loop)
             session.bus = runtime_bus
         rt.loop.configure()

@@ -70,13 +70,20 @@ class _Worker:
 
 
 class ReliablePublisher:
-    def __init__(self, session: zenoh.Session, max_queue: int = 4096) -> None:
+    def __init__(self, session: zenoh.Session, max_queue: int = 4096, observer: Callable[[str, str, Any], None] | None = None) -> None:
         self._session = session
         self._publishers: dict[str, Any] = {}
+        #: sees every event this thread sends (hlrobot.bus.event_lines prints the operator's ones)
+        self.observer = observer
         self._worker = _Worker("hlrobot-bus-events", max_queue, self._put)
 
     def _put(self, item: tuple) -> None:
         key, kind, body = item
+        if self.observer is not None:
+            try:
+                self.observer(key, kind, body)
+            except Exception:  # printing must never stop publishing
+                pass
         pub = self._publishers.get(key)
         if pub is None:
             pub = self._publishers[key] = self._session.declare_publisher(

@@ -15,7 +15,7 @@ sign of life.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Callable
+from typing import TYPE_CHECKING, Any, Callable
 
 import zenoh
 
@@ -40,11 +40,12 @@ class RuntimeBus:
     def open(
         cls, cfg: BusConfig, robot: str, *, model: ArmModel | None = None, ee_frame: str = "flange",
         link_stats: Callable[[], dict] | None = None, on_goal: Handler | None = None, on_mode: Handler | None = None,
-        session: zenoh.Session | None = None,
+        session: zenoh.Session | None = None, event_lines: Callable[[str, str, Any], None] | None = None,
     ) -> "RuntimeBus":
         keys = BusKeys.for_robot(robot, cfg.key_prefix)
         s = session if session is not None else open_session(cfg, "runtime")
         tel = BusTelemetry(s, keys, cfg, model=model, ee_frame=ee_frame, link_stats=link_stats)
+        tel.events.observer = event_lines  # e.g. hlrobot.bus.event_lines.EventLines: state changes printed once
         inbox = BusInbox(s, keys, telemetry=tel, on_goal=on_goal, on_mode=on_mode, max_per_poll=cfg.inbox_max_per_poll,
                          max_pending=cfg.max_pending_goals)
         return cls(s, keys, tel, inbox)

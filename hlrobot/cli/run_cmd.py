@@ -78,7 +78,9 @@ def _run(args: argparse.Namespace) -> int:
     if problem:
         print(f"hlrobot run: {problem}", file=sys.stderr)
         return 2
-    with robot_session(cfg, with_sim=args.with_sim) as s:
+    # on the bus like serve and demo: watch it, e-stop and re-arm it with the same tools; its state
+    # changes (trips, holds, aborts, the link leaving command mode) are printed once each
+    with robot_session(cfg, with_sim=args.with_sim, bus=cfg.bus.enabled, events_prefix="hlrobot run") as s:
         traj, info = _references(args, cfg, s)
         print(f"hlrobot run: {info.get('source', args.task)}: {traj.duration_s:.2f} s of references, controller {cfg.controller.kind}", flush=True)
         try:

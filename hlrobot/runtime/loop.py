@@ -184,6 +184,7 @@ class ControlLoop:
         self._pending_motion: Motion | None = None
         self._needs_reset = True
         self._active = False
+        self._mode_seen: InterfaceMode | None = None  # the robot link's mode in the last measurement
 
     # ---- lifecycle -----------------------------------------------------------------------------
     def configure(self) -> None:
@@ -283,6 +284,8 @@ class ControlLoop:
         t0 = self._clock_ns()
         written = False
         try:
+            if state.mode is not self._mode_seen:
+                self._on_mode_change(state)
             self._apply_pending(state)
             ok = self.watchdog.check(status, state, self.commanding)
             active = self.commanding and ok and state.mode is InterfaceMode.COMMAND
@@ -368,6 +371,14 @@ class ControlLoop:
             if stop is not None and stop():
                 break
         return self.cycle - start
+
+    def _on_mode_change(self, state: RobotState) -> None:
+        """The robot link entered or left command mode: an event (not on the first measurement)."""
+        before, self._mode_seen = self._mode_seen, state.mode
+        if before is None:
+            return
+        why = "the robot left command mode" if before is InterfaceMode.COMMAND else ""
+        self.telemetry.on_event("link/mode", {"mode": state.mode.name.lower(), "previous": before.name.lower(), "t_s": state.t_s, "cycle": self.cycle, "why": why})
 
     def _raise_link_lost(self, silent_s: float, max_cycles: int | None, start: int) -> None:
         waiting = f" while waiting for {max_cycles} measurements ({self.cycle - start} came)" if max_cycles is not None else ""

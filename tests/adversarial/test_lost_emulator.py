@@ -17,13 +17,9 @@ REPO = Path(__file__).resolve().parents[2]
 
 
 def _config(tmp_path: Path) -> Path:
-    text = (REPO / "configs" / "sim.yaml").read_text()
-    for rel in ("controllers/default.yaml", "tasks/paper.yaml"):
-        text = text.replace(f": {rel}", f": {REPO / 'configs' / rel}")
-    text = text.replace("local_port: 49938", "local_port: 0").replace("local_port: 49937", "local_port: 0")
-    p = tmp_path / "app.yaml"
-    p.write_text(text)
-    return p
+    from conftest import free_port_sim_config
+
+    return free_port_sim_config(tmp_path)
 
 
 def _children(pid: int, needle: str) -> list[int]:

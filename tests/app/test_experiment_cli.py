@@ -16,9 +16,11 @@ REPO = Path(__file__).resolve().parents[2]
 
 @pytest.mark.timeout(300)
 def test_experiment_runs_a_cell_and_reports_its_motion_digest(tmp_path):
+    from conftest import free_port_sim_config
+
     out = tmp_path / "exp.json"
     r = subprocess.run(
-        [sys.executable, "-m", "hlrobot", "experiment", "--tasks", "T1", "--mounts", "industrial", "--obstacles", "none", "--json", str(out)],
+        [sys.executable, "-m", "hlrobot", "experiment", "--config", str(free_port_sim_config(tmp_path)), "--tasks", "T1", "--mounts", "industrial", "--obstacles", "none", "--json", str(out)],
         cwd=REPO, capture_output=True, text=True, timeout=290,
     )
     assert r.returncode == 0, r.stderr[-3000:]

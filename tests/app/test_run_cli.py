@@ -16,14 +16,9 @@ REPO = Path(__file__).resolve().parents[2]
 
 
 def _config_with_free_ports(tmp_path: Path) -> Path:
-    data = yaml.safe_load((REPO / "configs" / "sim.yaml").read_text())
-    for key in ("controller", "tasks"):
-        data[key] = str(REPO / "configs" / data[key])
-    data["driver"]["fri"]["local_port"] = 0
-    data["driver"]["simulator"]["local_port"] = 0
-    p = tmp_path / "sim.yaml"
-    p.write_text(yaml.safe_dump(data))
-    return p
+    from conftest import free_port_sim_config
+
+    return free_port_sim_config(tmp_path)
 
 
 def _run_test_motion(cfg: Path, out: Path, hogs: int = 0) -> subprocess.CompletedProcess:
@@ -74,3 +69,36 @@ def test_lockstep_runs_are_bit_identical_with_two_cpu_bound_processes_beside(idl
 def test_run_without_a_trajectory_source_is_a_usage_error():
     r = subprocess.run([sys.executable, "-m", "hlrobot", "run", "--config", "configs/sim.yaml"], cwd=REPO, capture_output=True, text=True)
     assert r.returncode == 2 and "--test-motion" in r.stderr
+
+
+def test_run_is_on_the_bus_an_estop_aborts_its_motion_and_the_trip_is_printed_once(tmp_path):
+    """Step 5 of the README's safety checklist: watch and e-stop `hlrobot run --test-motion`."""
+    sys.path.insert(0, str(REPO / "tests" / "bus"))
+    from bus_helpers import Collector, tool_session
+    from hlrobot.bus.codec import encode
+    from hlrobot.config.app import load_app_config
+
+    cfg_path = _config_with_free_ports(tmp_path)
+    bus = load_app_config(cfg_path).bus
+    p = subprocess.Popen(
+        [sys.executable, "-m", "hlrobot", "run", "--config", str(cfg_path), "--with-sim", "--timing", "lockstep", "--test-motion", "--settle", "5"],
+        cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )
+    tool = tool_session(bus)
+    try:
+        line = p.stdout.readline()  # the motion is about to start
+        assert "test motion" in line, line + p.stderr.read()
+        col = Collector(tool, "hlrobot/lwr/motion")
+        Collector(tool, "hlrobot/lwr/state").wait_for(lambda k, b: True, 60.0)  # it publishes: it is on the bus
+        tool.put("hlrobot/lwr/cmd/estop", encode("estop", {"source": "test", "reason": "run on the bus"}))
+        _, body, _ = col.wait_for(lambda k, b: b.get("status") == "aborted", 60.0)
+        assert "estop" in body["reason"]
+        out, err = p.communicate(timeout=120)
+    finally:
+        tool.close()
+        if p.poll() is None:
+            p.kill()
+    assert p.returncode == 1, (out, err)
+    assert "Traceback" not in err
+    assert err.count("watchdog tripped (estop") == 1, err  # printed once, with what to do
+    assert "re-arm needed" in err and "motion aborted: watchdog: estop" in err

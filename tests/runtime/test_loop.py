@@ -268,3 +268,31 @@ def test_in_lockstep_one_read_timeout_is_the_stall_limit(arm):
     with pytest.raises(LinkLostError, match=r"no measurement for 20\.1 s \(the robot's clock waits for answers: it stalled or exited\)"):
         loop.run(stop=lambda: False)
     assert loop.watchdog.tripped
+
+
+def test_the_robot_leaving_command_mode_is_an_event_once(arm):
+    from hlrobot.driver.state import InterfaceMode
+
+    class Events:
+        def __init__(self):
+            self.got = []
+
+        def on_cycle(self, *a):
+            pass
+
+        def on_event(self, topic, payload):
+            self.got.append((topic, payload))
+
+    drv = MockDriver(Q0, model=lwr4_model("industrial"))
+    tel = Events()
+    loop = ControlLoop(drv, arm, JointImpedance(arm, [300.0] * 7, [30.0] * 7), safety=SafetyFilter(arm.limits.tau_max_nm),
+                       watchdog=Watchdog(3), telemetry=tel)
+    loop.configure()
+    loop.activate()
+    loop.run(max_cycles=5)
+    assert tel.got == []  # the first measurement's mode is not a change
+    drv.mode = InterfaceMode.MONITOR  # the KRC dropped to monitor mode by itself
+    loop.run(max_cycles=5)
+    modes = [p for t, p in tel.got if t == "link/mode"]
+    assert len(modes) == 1 and modes[0]["mode"] == "monitor" and modes[0]["previous"] == "command"
+    assert modes[0]["why"] == "the robot left command mode"
