@@ -105,7 +105,7 @@ class SimServer:
         p = self.physics
         self.krc = KrcController(config, p.q_min, p.q_max, p.qd_max, p.tau_max, p.flange_pose_base, list(p.description.joint_names))
         self.fsm = InterfaceFsm(config)
-        self.krl = make_krl_program(config.mailbox)
+        self.krl = make_krl_program(config.mailbox, **({"poll_s": config.krl_poll_s, "message_s": config.krl_message_s} if config.mailbox == "stanford" else {}))
         self.stats = LinkStatistics()
         self.inbox = CommandInbox()
         rng_out, rng_in = (np.random.default_rng(s) for s in np.random.SeedSequence(config.seed).spawn(2))
@@ -460,7 +460,7 @@ class SimServer:
         cmd = self.inbox.take()
         if fsm.state is FriState.OFF:
             return
-        req = self.krl.read(cmd.krl_int, fsm.state) if cmd is not None else KrlRequests()
+        req = self.krl.read(cmd.krl_int if cmd is not None else None, fsm.state, t_sim)
         if self._ending > 0:
             req = KrlRequests()  # the program is ending: no more requests
         elif req.close:
@@ -491,10 +491,13 @@ class SimServer:
         log.info("cycle %d t=%.3f s: %s -> %s (%s)", tr.cycle, tr.t_s, tr.source.name, tr.target.name, tr.reason)
         if tr.target is FriState.CMD:
             self.krc.enter_cmd(cmd)
+            self.krl.on_started(tr.t_s)
         elif tr.source is FriState.CMD:
             self.krc.leave_cmd(self.physics.q, self.physics.qd)
             if tr.fallback:
                 self.krl.on_fallback()
+            else:
+                self.krl.on_stopped(tr.t_s)
                 self._warn("fallback", f"CMD -> MON: {tr.reason}")
 
     def _step_physics(self) -> None:
@@ -527,7 +530,7 @@ class SimServer:
         self._state_filled = False
         self.stats.reset()
         self.inbox.reset()
-        self.krl.on_open()
+        self.krl.on_open(self.cycle * self.cfg.cycle_s)
         self.quality = FriQuality.UNACCEPTABLE
         self._packet_open = False
         log.info("cycle %d: OFF -> MON (%s); sending to %s:%d from port %d", self.cycle, reason, *self.remote_address, self.local_port)
@@ -542,9 +545,9 @@ class SimServer:
         tr = self.fsm.stop(self.cycle, t, reason)
         if tr is not None:
             self._on_transition(tr, None)
-        if self._ending <= 0:
+        if self._ending <= 0:  # an ending already under way keeps its reason (a close, then the shutdown)
             self._ending = max(1, self.cfg.shutdown_notice_cycles)
-        self._ending_reason = reason
+            self._ending_reason = reason
 
     def _finish_ending(self) -> None:
         t = self.cycle * self.cfg.cycle_s

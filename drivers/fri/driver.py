@@ -69,6 +69,8 @@ _SEQ_MASK = 0xFFFF
 _SEQ_HALF = 0x8000  # wrap-aware comparison: a difference below half the range means "newer"
 _MAX_DRAIN = 1024  # datagrams per drain; bounds the work a flood can cause in one read
 _CLOSE_RETURN_TO_MON_S = 0.5
+#: how long close() asks a KRL program with a close request to close (after its 0.3 s message)
+_CLOSE_KRL_S = 1.0
 _CMD = int(FriState.CMD)
 
 
@@ -267,8 +269,30 @@ class FriDriver(Driver):
         if self._lifecycle is LifecycleState.ACTIVE:
             self._request = MailboxRequest.STOP
             self._return_to_monitor(_CLOSE_RETURN_TO_MON_S)  # best effort; the KRC stops on silence anyway
+        if self.mailbox.can_close and self._cur >= 0 and self._fri_state != _CMD:
+            self._close_krl_program(_CLOSE_KRL_S)
         self._sock.close()
         self._sock = None
+
+    def _close_krl_program(self, timeout_s: float) -> bool:
+        """The KRL program's close request (Stanford: write back its close code) until it reports
+        closed; best effort within ``timeout_s`` (its 50 ms poll and 0.3 s message after a stop)."""
+        self._request = MailboxRequest.CLOSE
+        deadline = time.monotonic() + timeout_s
+        silent = 0
+        while not self.mailbox.closed(self._views[self._cur].krl_int):
+            remaining = deadline - time.monotonic()
+            if remaining <= 0.0:
+                return False
+            status = self.read(self._scratch, min(remaining, 0.05))
+            if status is ReadStatus.OK or status is ReadStatus.STATE_CHANGED:
+                silent = 0
+                self._write(None)
+            elif status is ReadStatus.TIMEOUT:
+                silent += 1
+                if silent >= 2:  # the KRC stopped sending (gone, or already closed): nothing to ask
+                    return False
+        return True
 
     def _return_to_monitor(self, timeout_s: float) -> bool:
         """Keep reading and answering (hold) until the KRC leaves CMD; False on timeout."""
@@ -547,7 +571,7 @@ class FriDriver(Driver):
                 encode_hold(view, strategy, self._hold, tx)
                 status = WriteStatus.INVALID_COMMAND
         request = self._mailbox_request()
-        self.mailbox.write(tx.krl_int, request, self._target)
+        self.mailbox.write(tx.krl_int, request, self._target, view.krl_int)
         tx.set_header(self._send_seq, self._last_seq)  # type: ignore[arg-type]
         try:
             self._sock.sendto(tx.buffer, self._reply_addr)  # type: ignore[union-attr]
@@ -567,14 +591,14 @@ class FriDriver(Driver):
             self._flags_strategy = strategy
 
     def _mailbox_request(self) -> MailboxRequest:
-        """START is held back until the KRC rates the link good enough (it would refuse anyway)."""
-        if (
-            self._request is MailboxRequest.START
-            and self._fri_state != _CMD
-            and self._scalars is not None
-            and self._scalars[2] < self._min_start_quality
-        ):
-            return MailboxRequest.IDLE
+        """START is held back until the KRC rates the link good enough (it would refuse anyway),
+        and preceded by a STOP while the KRL program still counts itself started (Stanford, after
+        a fallback)."""
+        if self._request is MailboxRequest.START and self._fri_state != _CMD and self._scalars is not None:
+            if self.mailbox.stop_before_start(self._views[self._cur].krl_int):
+                return MailboxRequest.STOP
+            if self._scalars[2] < self._min_start_quality:
+                return MailboxRequest.IDLE
         return self._request
 
     # ---- Driver extras -------------------------------------------------------------------------

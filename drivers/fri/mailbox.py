@@ -30,6 +30,7 @@ class MailboxRequest(IntEnum):
     IDLE = 0  # keep the link in MON; no start requested (yet)
     START = 1  # enter command mode (friStart) in the requested strategy
     STOP = 2  # return to monitor mode (friStop)
+    CLOSE = 3  # end the KRL program's FRI session (friClose), where the convention has a close request
 
 
 class MailboxConvention(ABC):
@@ -41,9 +42,22 @@ class MailboxConvention(ABC):
     #: program fixes it and the driver can only check that it matches).
     selects_strategy: ClassVar[bool]
 
+    #: Whether the KRL program has a close request (MailboxRequest.CLOSE); others treat it as STOP.
+    can_close: ClassVar[bool] = False
+
     @abstractmethod
-    def write(self, frm_int: np.ndarray, request: MailboxRequest, strategy: ControlStrategy) -> None:
-        """Fill the entries this convention owns in the outgoing ``$FRI_FRM_INT`` (int32[16])."""
+    def write(self, frm_int: np.ndarray, request: MailboxRequest, strategy: ControlStrategy, to_int: np.ndarray | None = None) -> None:
+        """Fill the entries this convention owns in the outgoing ``$FRI_FRM_INT`` (int32[16]);
+        ``to_int`` is the newest ``$FRI_TO_INT`` (a close request may need what it reports)."""
+
+    def stop_before_start(self, to_int: np.ndarray) -> bool:
+        """True when the KRL program still counts itself started (after a fallback) and must
+        see a stop before it acts on a start again."""
+        return False
+
+    def closed(self, to_int: np.ndarray) -> bool:
+        """True once the KRL program reports that it closed FRI."""
+        return False
 
     def krl_strategy(self, to_int: np.ndarray) -> ControlStrategy | None:
         """The strategy the KRL program reports in ``$FRI_TO_INT``; None if the convention has none."""
@@ -73,7 +87,7 @@ class FriFirstApp(MailboxConvention):
     START = 10
     QUIT = -1
 
-    def write(self, frm_int: np.ndarray, request: MailboxRequest, strategy: ControlStrategy) -> None:
+    def write(self, frm_int: np.ndarray, request: MailboxRequest, strategy: ControlStrategy, to_int: np.ndarray | None = None) -> None:
         frm_int[0] = self.START if request is MailboxRequest.START else self.ALIVE
 
     def krl_quit(self, to_int: np.ndarray) -> bool:
@@ -84,27 +98,40 @@ class FriFirstApp(MailboxConvention):
 
 
 class Stanford(MailboxConvention):
-    """Stanford FRI Library (``FRIControl.src``).
+    """Stanford FRI Library (``FRIControl.src``; spec: fri1-protocol.md).
 
     Remote -> KRL: ``$FRI_FRM_INT[15]`` = strategy (10 joint position, 20 Cartesian impedance,
-    30 joint impedance); ``$FRI_FRM_INT[16]`` = 10 start, 20 stop (0 while idle).
-    KRL -> remote: ``$FRI_TO_INT[16]`` = 10 open/MON, 20 started, 30 closed; ``$FRI_TO_INT[15]``
-    echoes the strategy. A reported "closed" is the KRL's quit signal.
+    30 joint impedance), read at friStart; ``$FRI_FRM_INT[16]`` = 10 start, 20 stop, 0 idle, or
+    the close code. KRL -> remote: ``$FRI_TO_INT[16]`` = the program's state, 10 open (after
+    friOpen/friStop), 20 started, 30 closed; ``$FRI_TO_INT[15]`` = the close code (30, or 40
+    when a stale 30 was in the mailbox at program start). The program keeps reporting 20 after
+    the KRC fell back to MON by itself: a stop must come before a new start. Closing writes the
+    close code back (as the library does), which ends the program's FRI session (friClose).
+    A reported "closed" is the KRL's quit signal.
     """
 
     name = "stanford"
     selects_strategy = True
-    STRATEGY_INDEX = 14  # $FRI_FRM_INT[15] / $FRI_TO_INT[15]
+    can_close = True
+    STRATEGY_INDEX = 14  # $FRI_FRM_INT[15]; $FRI_TO_INT[15] is the close code
     COMMAND_INDEX = 15  # $FRI_FRM_INT[16] / $FRI_TO_INT[16]
     REQUEST_CODE = {MailboxRequest.IDLE: 0, MailboxRequest.START: 10, MailboxRequest.STOP: 20}
     KRL_OPEN, KRL_STARTED, KRL_CLOSED = 10, 20, 30
+    CLOSE_CODES = (30, 40)
 
-    def write(self, frm_int: np.ndarray, request: MailboxRequest, strategy: ControlStrategy) -> None:
+    def write(self, frm_int: np.ndarray, request: MailboxRequest, strategy: ControlStrategy, to_int: np.ndarray | None = None) -> None:
         frm_int[self.STRATEGY_INDEX] = KRL_STRATEGY_CODE.get(strategy, 0)
-        frm_int[self.COMMAND_INDEX] = self.REQUEST_CODE[request]
+        if request is MailboxRequest.CLOSE:
+            code = int(to_int[self.STRATEGY_INDEX]) if to_int is not None else 0
+            frm_int[self.COMMAND_INDEX] = code if code in self.CLOSE_CODES else self.REQUEST_CODE[MailboxRequest.STOP]
+        else:
+            frm_int[self.COMMAND_INDEX] = self.REQUEST_CODE[request]
 
-    def krl_strategy(self, to_int: np.ndarray) -> ControlStrategy | None:
-        return STRATEGY_FROM_KRL_CODE.get(int(to_int[self.STRATEGY_INDEX]))
+    def stop_before_start(self, to_int: np.ndarray) -> bool:
+        return int(to_int[self.COMMAND_INDEX]) == self.KRL_STARTED
+
+    def closed(self, to_int: np.ndarray) -> bool:
+        return int(to_int[self.COMMAND_INDEX]) == self.KRL_CLOSED
 
     def krl_quit(self, to_int: np.ndarray) -> bool:
         return int(to_int[self.COMMAND_INDEX]) == self.KRL_CLOSED
@@ -127,7 +154,7 @@ class RosKukaLwr(MailboxConvention):
     name = "ros_kuka_lwr"
     selects_strategy = True
 
-    def write(self, frm_int: np.ndarray, request: MailboxRequest, strategy: ControlStrategy) -> None:
+    def write(self, frm_int: np.ndarray, request: MailboxRequest, strategy: ControlStrategy, to_int: np.ndarray | None = None) -> None:
         frm_int[0] = KRL_STRATEGY_CODE.get(strategy, 0)
         frm_int[1] = 1 if request is MailboxRequest.START else 0
 

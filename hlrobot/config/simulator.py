@@ -118,6 +118,12 @@ class SimulatorConfig:
     local_port: int = param(49937, lo=0, hi=65535, doc="port the emulator sends from (0: any free port); never the remote's")
     # ---- KRL program and interface state machine --------------------------------------------
     mailbox: Literal["fri_first_app", "stanford"] = param("stanford", doc="KRL mailbox convention of the emulated KRL program")
+    krl_poll_s: float = param(
+        0.05, lo=0.0, hi=1.0, unit="s", doc="stanford: the KRL program reads the mailbox this often (FRIControl.src: 50 ms; 0: every cycle)",
+    )
+    krl_message_s: float = param(
+        0.3, lo=0.0, hi=5.0, unit="s", doc="stanford: after each call (friOpen/Start/Stop/Close) the program shows a message this long before polling again",
+    )
     initial_strategy: Strategy = param("joint_position", doc="control strategy at start-up (fri_first_app cannot change it)")
     open_on_start: bool = param(True, doc="call friOpen at start-up (else OFF until opened through the API)")
     reopen_after_close_s: float | None = param(1.0, lo=0.0, hi=3600.0, unit="s", doc="after a remote's close request the KRL program reopens FRI after this long (null: stay OFF)")

@@ -49,11 +49,16 @@ def test_stanford_entries(strategy: ControlStrategy, code: int) -> None:
         mb.write(frm, request, strategy)
         assert (frm[14], frm[15]) == (code, value)  # $FRI_FRM_INT[15], [16]
     assert not frm[:14].any()
-    to[14], to[15] = code, 20
-    assert mb.krl_strategy(to) is strategy and not mb.krl_quit(to)
+    to[14], to[15] = 30, 20  # $FRI_TO_INT[15] is the close code, not a strategy echo
+    assert mb.krl_strategy(to) is None and not mb.krl_quit(to) and mb.stop_before_start(to)
+    mb.write(frm, MailboxRequest.CLOSE, strategy, to)
+    assert frm[15] == 30  # the library closes by writing the close code back
+    to[14] = 40
+    mb.write(frm, MailboxRequest.CLOSE, strategy, to)
+    assert frm[15] == 40
     to[15] = 30
-    assert mb.krl_quit(to)
-    assert mb.describe(to, frm) == {"FRI_FRM_INT[15]": code, "FRI_FRM_INT[16]": 20, "FRI_TO_INT[15]": code, "FRI_TO_INT[16]": 30}
+    assert mb.krl_quit(to) and mb.closed(to) and not mb.stop_before_start(to)
+    assert mb.describe(to, frm) == {"FRI_FRM_INT[15]": code, "FRI_FRM_INT[16]": 40, "FRI_TO_INT[15]": 40, "FRI_TO_INT[16]": 30}
 
 
 def test_ros_kuka_lwr_entries() -> None:

@@ -50,15 +50,20 @@ def test_silent_remote_forces_mon_the_arm_rests_and_restart_needs_the_handshake(
             start(m)
         assert np.abs(m.msr_jnt_pos - q_a).max() < 1e-4
         assert m.quality >= FriQuality.OK
-        # the handshake: one answer without "start" (to a fresh measurement: a second answer to one
-        # already answered comes late in lockstep and is not the KRL program's input), then "start" again
-        m = r.recv()
-        r.answer(JI_FLAGS, {15: 30, 16: 0}, jnt_stiffness=zeros, jnt_damping=zeros)
-        for _ in range(1000):
+        # the program still counts itself started ($FRI_TO_INT[16] = 20): the handshake is a stop
+        # (20) until it reports open (10), then start again (FRIControl.src, polled every 50 ms)
+        assert int(m.krl_int[15]) == 20
+        for _ in range(2000):
+            m = r.recv()
+            if int(m.krl_int[15]) == 10:
+                break
+            r.answer(JI_FLAGS, {15: 30, 16: 20}, jnt_stiffness=zeros, jnt_damping=zeros)
+        assert int(m.krl_int[15]) == 10 and m.state == FriState.MON
+        for _ in range(2000):
+            start(m)
             m = r.recv()
             if m.state == FriState.CMD:
                 break
-            start(m)
         assert m.state == FriState.CMD
     s = sim.summary
     fb = [t for t in s["transitions"] if t["reason"].endswith("consecutive missing answers")]
@@ -66,7 +71,7 @@ def test_silent_remote_forces_mon_the_arm_rests_and_restart_needs_the_handshake(
     # it fell back on the MAX_MISSES-th cycle without an answer
     assert fb[0]["cycle"] - (last_answered - s["transitions"][0]["cycle"]) == MAX_MISSES
     assert s["fallbacks"] == {"missing answers": 1}
-    assert s["ignored_start_requests"] > 300
+    assert s["ignored_start_requests"] >= 5  # one per 50 ms poll while it kept writing "start"
 
 
 def test_fri_driver_recovers_through_activate_after_a_fallback():
