@@ -123,7 +123,12 @@ class Recording:
 
 
 def read_recording(path: Path | str) -> Recording:
+    """A JSONL recording, or an MCAP one (``.mcap``: :func:`hlrobot.bus.mcap_recording.read_mcap`)."""
     p = Path(path)
+    if p.suffix.lower() == ".mcap":
+        from hlrobot.bus.mcap_recording import read_mcap
+
+        return read_mcap(p)
     try:
         data = p.read_bytes()
     except OSError as exc:

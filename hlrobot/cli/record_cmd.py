@@ -1,6 +1,8 @@
 """``hlrobot record [KEYEXPR] --out FILE``: append the samples of a key expression to a recording.
 
-JSON Lines (hlrobot.bus.recording), written in chunks of ``--chunk-messages`` samples or
+``FILE.mcap``: MCAP (hlrobot.bus.mcap_recording), one channel per key with its topic's JSON
+Schema, for Foxglove Studio and the ``mcap`` CLI; a new file each time. Any other name: JSON
+Lines (hlrobot.bus.recording), appended to. Both are written in chunks of ``--chunk-messages`` samples or
 ``--chunk-s`` seconds, each flushed and fsynced: a recorder killed (even with SIGKILL) loses
 at most its last chunk, and the file reads back with ``read_recording`` (a torn last line is
 dropped). Stops on Ctrl-C/SIGTERM, ``--count`` or ``--duration``, writing what it holds.
@@ -24,7 +26,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("keyexpr", metavar="KEYEXPR", nargs="?", default="**",
                    help="default '**': everything of the robot, two-level keys (goal/result, safety/event) included; "
                    "e.g. ee, 'safety/**', 'hlrobot/lwr/**' ('*' is one level only, as in Zenoh)")
-    p.add_argument("--out", type=Path, required=True, help="recording file (appended to if it exists)")
+    p.add_argument("--out", type=Path, required=True,
+                   help="recording file: NAME.mcap for MCAP (Foxglove Studio, mcap CLI; a new file), else JSON Lines (appended to)")
     p.add_argument("--chunk-messages", type=int, default=100, help="write+fsync every N samples (default 100)")
     p.add_argument("--chunk-s", type=float, default=0.5, help="... or every T seconds (default 0.5)")
     p.add_argument("--count", type=non_negative_int, default=0, help="stop after N samples (0: no limit)")
@@ -36,7 +39,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 def _run(args: argparse.Namespace) -> int:
     import queue
 
-    from hlrobot.bus.recording import RecordingWriter
+    from hlrobot.bus.recording import RecordingError, RecordingWriter
     from hlrobot.bus.tool_args import SILENCE_HINT_S, open_tool_session, silence_hint
 
     if args.chunk_messages < 1 or not args.chunk_s > 0:
@@ -52,7 +55,16 @@ def _run(args: argparse.Namespace) -> int:
     stop = []
     signal.signal(signal.SIGTERM, lambda *_: stop.append(True))
     try:
-        writer = RecordingWriter(args.out, expr, args.chunk_messages, args.chunk_s)
+        if args.out.suffix.lower() == ".mcap":  # for Foxglove Studio and the mcap CLI, a JSON Schema per topic
+            from hlrobot.bus.mcap_recording import McapRecordingWriter
+
+            writer = McapRecordingWriter(args.out, expr, args.chunk_messages, args.chunk_s, root=keys.root)
+        else:
+            writer = RecordingWriter(args.out, expr, args.chunk_messages, args.chunk_s)
+    except RecordingError as exc:
+        session.close()
+        print(f"hlrobot record: {exc}", file=sys.stderr)
+        return 2
     except OSError as exc:
         session.close()
         print(f"hlrobot record: --out {args.out}: cannot write there: {exc.strerror or exc}", file=sys.stderr)
