@@ -163,9 +163,11 @@ def start_sim_process(
             stderr=subprocess.STDOUT,
             stdin=subprocess.DEVNULL,
             preexec_fn=_die_with_parent if sys.platform.startswith("linux") else None,
-            # its own session: a Ctrl-C in the terminal reaches only the parent, which stops it in
-            # order (a second SIGINT while it was already stopping made it abort without a summary)
-            start_new_session=True,
+            # its own process group: a Ctrl-C in the terminal reaches only the parent, which stops it
+            # in order (a second SIGINT while it was already stopping made it abort without a
+            # summary). Not its own session: the kernel's autogroup is per session, and a child in a
+            # group of its own got an equal share against the loop's (bench loop idle: 0 of 2 runs, 0.989)
+            process_group=0,
         )
     finally:
         log.close()

@@ -83,7 +83,7 @@ class CpuAwake:
         self.proc = subprocess.Popen(
             [sys.executable, "-m", "hlrobot.runtime.cpu_awake", "--monitor", str(self.cpu)], stdin=subprocess.DEVNULL,
             preexec_fn=_child_setup(others[0] if others else None, idle=False), close_fds=True,
-            start_new_session=True,  # Ctrl-C reaches the parent only; it stops this helper
+            process_group=0,  # Ctrl-C reaches the parent only; it stops this helper (same session: same autogroup)
         )
         return self
 

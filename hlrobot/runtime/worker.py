@@ -163,7 +163,7 @@ class Worker:
         proc = subprocess.Popen(
             cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=None, close_fds=True,
             preexec_fn=_die_with_parent if sys.platform.startswith("linux") else None,
-            start_new_session=True,  # Ctrl-C reaches the parent only (no KeyboardInterrupt trace from here)
+            process_group=0,  # Ctrl-C reaches the parent only; same session: same autogroup (sim_server/process.py)
         )
         _grow_pipe(proc.stdin.fileno())  # type: ignore[union-attr]
         _grow_pipe(proc.stdout.fileno())  # type: ignore[union-attr]
