@@ -57,6 +57,8 @@ log = logging.getLogger("sim_server")
 _WARN_INTERVAL_S = 2.0
 #: lockstep: how often a long wait for an answer looks at the stop request [s]
 _STOP_POLL_S = 0.05
+#: lockstep: longest wait for an answer while the program ends (quit-code notice cycles) [s]
+_ENDING_WAIT_S = 0.1
 #: enum names for the per-cycle counters (``Enum.name`` is a property: ~0.5 us a read)
 _QUALITY_NAME = {q: q.name for q in FriQuality}
 _STATE_NAME = {st: st.name for st in FriState}
@@ -419,7 +421,9 @@ class SimServer:
             # (a dead remote then lets the KRC fall back to MON in ten cycles, not ten stall timeouts)
             stalled = self._stalled
             answers_before = self.counters.answers
-            give_up = time.monotonic() + (self.cfg.cycle_s if stalled else self.cfg.lockstep_answer_timeout_s)
+            # the program is ending (friClose's notice cycles): a remote that closed is not waited for long
+            wait_s = self.cfg.cycle_s if stalled else (min(_ENDING_WAIT_S, self.cfg.lockstep_answer_timeout_s) if self._ending > 0 else self.cfg.lockstep_answer_timeout_s)
+            give_up = time.monotonic() + wait_s
             link.drain(t_sim, self._on_command, tag)
             while not link.await_seen:
                 left = give_up - time.monotonic()

@@ -280,19 +280,19 @@ class FriDriver(Driver):
         self._request = MailboxRequest.CLOSE
         deadline = time.monotonic() + timeout_s
         silent = 0
-        while not self.mailbox.closed(self._views[self._cur].krl_int):
-            remaining = deadline - time.monotonic()
-            if remaining <= 0.0:
-                return False
+        # answer until the KRC stops sending: after "closed" it still sends its last datagrams
+        # (friClose's notice), and a KRC whose clock waits for answers (the emulator in lockstep)
+        # would stall on the first one left unanswered
+        while (remaining := deadline - time.monotonic()) > 0.0:
             status = self.read(self._scratch, min(remaining, 0.05))
             if status is ReadStatus.OK or status is ReadStatus.STATE_CHANGED:
                 silent = 0
                 self._write(None)
             elif status is ReadStatus.TIMEOUT:
                 silent += 1
-                if silent >= 2:  # the KRC stopped sending (gone, or already closed): nothing to ask
-                    return False
-        return True
+                if silent >= 2:  # nothing for 0.1 s: closed (or gone)
+                    break
+        return self.mailbox.closed(self._views[self._cur].krl_int)
 
     def _return_to_monitor(self, timeout_s: float) -> bool:
         """Keep reading and answering (hold) until the KRC leaves CMD; False on timeout."""
