@@ -168,6 +168,7 @@ def _driver_run(
         cmd.q_rad[:] = state.q_rad
         cmd.joint_stiffness[:] = 500.0
         cmd.joint_damping[:] = 0.7
+        drv.write(cmd)  # answer it now: in lockstep the emulator waits for this answer (a 0.2 s read timeout otherwise)
         seq0 = state.seq
         t0, c0 = time.perf_counter(), time.process_time()
         silent = 0
@@ -177,9 +178,9 @@ def _driver_run(
                 if silent >= 25:
                     gone = "it exited" if not sim.alive else "it is still running"
                     raise RuntimeError(f"bench sim: no measurement from the emulator for 5 s in the driver pass ({gone})")
-                continue
-            silent = 0
-            drv.write(cmd)
+            else:
+                silent = 0
+            drv.write(cmd)  # answers what is pending (after a timeout: the measurement read before the loop)
         wall, cpu = time.perf_counter() - t0, time.process_time() - c0
         robot_cycles = (state.seq - seq0) & 0xFFFF if cycles < 0xFFFF else cycles
         if activation_error is None:
