@@ -87,6 +87,7 @@ class SimThread:
         self.driver.activate(self.mode, timeout_s=timeout_s)
         self.read()
         self.command.q_rad[:] = self.state.q_rad
+        self.driver.write(self.command)  # answered: in lockstep the emulator waits for it (a stall otherwise)
 
     def read(self, timeout_s: float = 10.0) -> ReadStatus:
         """The next measurement (retries timeouts up to ``timeout_s``: the host may be loaded)."""
