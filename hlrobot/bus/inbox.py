@@ -40,8 +40,10 @@ if TYPE_CHECKING:
     from hlrobot.runtime.loop import ControlLoop
 
 Handler = Callable[[dict, "ControlLoop"], "tuple[bool, str] | None"]
-#: samples Zenoh keeps per request key between two polls (the oldest go beyond that)
-RING_CAPACITY = {"estop": 64, "rearm": 256, "goal": 2048, "mode": 256}
+#: samples Zenoh keeps per request key between two polls (the oldest go beyond that). Goals: a
+#: flood arrives at up to ~200 000 samples/s on loopback; 32768 hold ~150 ms of it while the loop
+#: is held up (2048 lost ~7 % of a 10 000-goal flood once when the loop lagged on a busy host)
+RING_CAPACITY = {"estop": 64, "rearm": 256, "goal": 32768, "mode": 256}
 #: requests refused in bulk per cycle and key once a queue is full (bounds the work a flood causes)
 BULK_REFUSE_PER_POLL = 1024
 
