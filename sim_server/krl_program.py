@@ -36,7 +36,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from drivers.fri.constants import KRL_STRATEGY_CODE, STRATEGY_FROM_KRL_CODE, ControlStrategy, FriState
+from drivers.fri.constants import STRATEGY_FROM_KRL_CODE, ControlStrategy, FriState
 
 
 @dataclass

@@ -21,7 +21,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from drivers.fri.constants import KRL_STRATEGY_CODE, STRATEGY_FROM_KRL_CODE, ControlStrategy
+from drivers.fri.constants import KRL_STRATEGY_CODE, ControlStrategy
 
 
 class MailboxRequest(IntEnum):
