@@ -45,8 +45,12 @@ def bus_logins(tmp_path_factory) -> Path:
     never the user's own ~/.config/hlrobot/bus."""
     import os
 
+    from hlrobot.bus import credentials
+
     folder = tmp_path_factory.mktemp("bus-logins")
     os.environ["HLROBOT_BUS_DIR"] = str(folder)
+    # created now: a test whose tool connects before its runtime started must not depend on the order
+    credentials.init(folder, ["tcp/127.0.0.1:7447"])
     return folder
 
 

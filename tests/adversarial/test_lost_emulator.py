@@ -56,4 +56,6 @@ def test_kill_9_of_the_emulator_during_a_motion_ends_with_one_line(tmp_path):
     assert p.returncode == 1, (out, err)
     assert "Traceback" not in err, err
     assert "lost the emulator" in err and "SIGKILL" in err and "robot time" in err
-    assert "motion aborted" in err or "motion" in out
+    # what ended the run is said too: the motion's abort, or (killed while the approach was still
+    # being computed on a loaded host, no motion running yet) the loop giving up on the silent robot
+    assert "motion aborted" in err or "motion" in out or "lost the robot: no valid measurement" in err

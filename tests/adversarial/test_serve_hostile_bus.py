@@ -52,6 +52,7 @@ def test_a_running_serve_survives_arbitrary_payloads_on_every_cmd_key_and_answer
         storm()
         tool.put("hlrobot/lwr/cmd/goal", b'{"task": "T1", "id": "last"}')
         acks.wait_for(lambda k, b: b.get("id") == "last", timeout_s=30.0)
+        acks.collect(1.0)  # answers the loop gave later in the same poll (mode after goal) arrive after it
         beats = Collector(tool, "hlrobot/lwr/heartbeat")
         beats.wait_for(lambda k, b: True, timeout_s=10.0)  # still alive after all of it
         after = Collector(tool, "hlrobot/lwr/link").wait_for(lambda k, b: "stats" in b, timeout_s=10.0)[1]["stats"]
