@@ -110,16 +110,13 @@ def run_demo(opts: DemoOptions, say: Callable[[str], None] = print, progress=Non
         p.done(f"command mode over FRI, {cfg.driver.fri.mailbox} mailbox")
     try:
         traj = refs.trajectory
-        total = traj.duration_s + opts.settle_s
         with Progress(f"[3/4] executing ({traj.duration_s:.1f} s motion, approach first)") as p:
             loop = s.loop
-            res = s.execute(traj, settle_s=opts.settle_s)
+            res = s.execute(traj, settle_s=opts.settle_s, name=opts.task, obstacles=refs.obstacles_world, plan_summary=plan)
             p.done(res.motion.status.value + (f": {res.motion.reason}" if res.motion.reason else ""))
         timing = loop.timing.summary()
         link = s.runtime.driver.link_stats()
         trips = loop.watchdog.trips
-        if s.bus is not None:
-            s.bus.telemetry.publish_plan(opts.task, plan, {})
     finally:
         session_cm.__exit__(None, None, None)
     metrics = res.motion.metrics()
@@ -156,8 +153,6 @@ def write_figures(opts: DemoOptions, refs, rec: dict) -> dict[str, str]:
     render_tracking_png(TrackingSeries.from_motion(rec), tracking, f"{opts.task} with obstacles '{opts.scene}': EE reference vs real")
     out["tracking"] = str(tracking)
     t, p_hand = hand_path(refs.plan.trajectory, refs.retargeter.human)
-    from hlrobot.app.task_references import load_planning_inputs  # noqa: F401 (same inputs as the plan)
-
     hand = opts.out_dir / f"{opts.task}_hand_path.png"
     scene = _planning_scene(opts)
     render_hand_path_png(t, p_hand, scene, hand, title=f"{opts.task}: planned human hand path (planning frame)")

@@ -107,7 +107,7 @@ def run_experiment(opts: ExperimentOptions, progress: Callable[[int, int, Cell],
                     try:
                         if s.loop.watchdog.tripped:  # a previous cell left a trip: re-arm (and re-enter command mode)
                             _recover(s)
-                        res = s.execute(refs[c.task].trajectory, settle_s=opts.settle_s)
+                        res = s.execute(refs[c.task].trajectory, settle_s=opts.settle_s, name=c.task, obstacles=world, plan_summary=refs[c.task].summary)
                         c.status = res.motion.status.value
                         c.detail = res.motion.reason
                         c.motion_digest = res.motion.recorder.digest()

@@ -68,8 +68,8 @@ def standard_motion(robot: RobotConfig, q_rad: np.ndarray, reverse: bool, ee_fra
     return build(robot_model(robot), q_rad, reverse=reverse, ee_frame=ee_frame)
 
 
-def plan_references(cfg: AppConfig, task: Any, scene: str, name: str | None) -> tuple[Any, dict]:
-    """Plan ``task`` around ``scene`` and retarget it: ``(TaskTrajectory, summary)``."""
+def plan_references(cfg: AppConfig, task: Any, scene: str, name: str | None) -> tuple[Any, dict, list]:
+    """Plan ``task`` around ``scene`` and retarget it: ``(TaskTrajectory, summary, obstacles in the world frame)``."""
     from hlrobot.app.task_references import plan_task_references
     from hlrobot.planning.task_setup import load_planning_inputs
 
@@ -78,7 +78,7 @@ def plan_references(cfg: AppConfig, task: Any, scene: str, name: str | None) -> 
     if inputs is None:
         inputs = _PLANNING_INPUTS[key] = load_planning_inputs(cfg)
     refs = plan_task_references(cfg, task, scene, inputs=inputs, robot_model=robot_model(cfg.robot), name=name)
-    return refs.trajectory, refs.summary
+    return refs.trajectory, refs.summary, refs.obstacles_world
 
 
 def run_in_process(target: str, *args: Any, **kwargs: Any) -> Any:

@@ -91,11 +91,10 @@ def serve(cfg: AppConfig, *, with_sim: bool = False, say: Callable[[str], None] 
                     raise ValueError(f"mode is {state['mode']!r}: goals are refused until a 'ready' mode request")
                 task, scene, name = goal_task(req.payload)
                 say(f"goal {name}: planning (scene {scene})")
-                trajectory, summary = s.run_job("hlrobot.app.jobs:plan_references", cfg, task, scene, name)
-                tel.publish_plan(name, summary, _plan_samples(trajectory))
+                trajectory, summary, obstacles = s.run_job("hlrobot.app.jobs:plan_references", cfg, task, scene, name)
                 if state["mode"] != "ready":
                     raise ValueError(f"mode changed to {state['mode']!r} while planning: the goal is not executed")
-                res = s.execute(trajectory, name=name)
+                res = s.execute(trajectory, name=name, obstacles=obstacles, plan_summary=summary)  # the plan goes out on the bus first
                 metrics = res.motion.metrics()
                 tel.publish_metrics(name, metrics)
                 result.update(ok=res.ok, status=res.motion.status.value, detail=res.motion.reason, metrics=metrics.to_dict())
@@ -107,7 +106,3 @@ def serve(cfg: AppConfig, *, with_sim: bool = False, say: Callable[[str], None] 
             served.append(result)
     return {"goals": served, "simulator": s.sim_summary}
 
-
-def _plan_samples(tr, rate_hz: float = 50.0) -> dict:
-    step = max(1, int(round(1.0 / (rate_hz * (tr.t_s[1] - tr.t_s[0])))))
-    return {"t_s": tr.t_s[::step], "p_ee_m": tr.p_ee_m[::step], "p_elbow_m": tr.p_elbow_m[::step] if tr.has_elbow else None}

@@ -123,10 +123,16 @@ class Session:
         q = READY_POSTURES_RAD.get(self.runtime.config.robot.mount.preset)
         return [] if q is None else [np.array(q)]
 
-    def execute(self, trajectory: Any, **kwargs: Any) -> ExecutionResult:
+    def execute(self, trajectory: Any, *, obstacles: Any = (), plan_summary: dict | None = None, **kwargs: Any) -> ExecutionResult:
         """:func:`hlrobot.app.execute.execute` on this session's loop, with its approach controller,
-        IK seeds, EE frame, robot config and worker (keyword arguments override)."""
+        IK seeds, EE frame, robot config and worker (keyword arguments override). With the bus, the
+        motion's references and ``obstacles`` (world frame) go out on ``plan`` first."""
         cfg = self.runtime.config
+        if self.bus is not None:
+            from hlrobot.app.plan_topic import plan_body
+
+            body = plan_body(kwargs.get("name", "motion"), plan_summary or {}, trajectory, list(obstacles))
+            self.bus.telemetry.publish("plan", "plan", body)
         kwargs.setdefault("extra_seeds", self.ik_seeds)
         kwargs.setdefault("ee_frame", cfg.robot.ee_frame)
         return execute(self.loop, trajectory, self.approach_controller, robot=cfg.robot, run_job=self.run_job, **kwargs)

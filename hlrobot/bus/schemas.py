@@ -106,8 +106,17 @@ SCHEMAS: dict[str, dict] = {
     }, ["name", "status", "reason"], closed=False),
     "plan": _obj("plan", "a new plan", {
         "name": _str("task or goal name"), "summary": {"type": "object", "description": "planner report (status, fPCs, clearance [m], solve time [s])"},
-        "samples": {"type": "object", "description": "t_s [s] and the planned trajectories"},
-    }, ["name", "summary", "samples"], closed=False),
+        "samples": {"type": "object", "description": "the references, ~50 samples/s: t_s [s], p_ee_m [m] and p_elbow_m [m] (null without an elbow task), world frame",
+                    "properties": {"t_s": {"type": "array", "items": {"type": ["number", "null"]}},
+                                   "p_ee_m": {"type": "array", "items": _vec(3, "EE position [m]")},
+                                   "p_elbow_m": {"type": ["array", "null"], "items": _vec(3, "elbow position [m]")}}},
+        "obstacles": {"type": "array", "description": "the obstacles around the motion, world frame (the tasks file's obstacle fields)", "items": {
+            "type": "object", "required": ["kind", "center_m"], "properties": {
+                "kind": _str("shape", ["sphere", "cylinder", "capsule", "box"]), "name": {"type": "string"},
+                "center_m": _vec(3, "center [m]"), "rpy_rad": _vec(3, "orientation, roll pitch yaw [rad]"),
+                "radius_m": _num("sphere, cylinder, capsule: radius [m]"), "length_m": _num("cylinder, capsule: length along local z [m]"),
+                "size_m": _vec(3, "box: full edge lengths along local x y z [m]")}}},
+    }, ["name", "summary", "samples", "obstacles"], closed=False),
     "metrics": _obj("metrics", "metrics of one finished motion (errors [m]/[rad], jerk, peaks, compute [us])", {
         "name": _str("motion name"), "metrics": {"type": "object"},
     }, ["name", "metrics"], closed=False),

@@ -117,9 +117,10 @@ class BusTelemetry:
         """A rare, reliable sample on ``<root>/<topic>`` (plans, metrics, acks)."""
         self.events.submit(self.keys.key(topic), kind, body)
 
-    def publish_plan(self, name: str, summary: dict, samples: dict) -> None:
-        """Each new plan: ``summary`` (duration, task, ...) and ``samples`` (t_s and trajectories)."""
-        self.publish("plan", "plan", {"name": name, "summary": summary, "samples": samples})
+    def publish_plan(self, name: str, summary: dict, samples: dict, obstacles: list | None = None) -> None:
+        """Each new plan: ``summary`` (duration, task, ...), ``samples`` (t_s and trajectories) and
+        the ``obstacles`` around it (world frame; hlrobot.app.plan_topic)."""
+        self.publish("plan", "plan", {"name": name, "summary": summary, "samples": samples, "obstacles": obstacles or []})
 
     def publish_metrics(self, name: str, metrics: Any) -> None:
         """Metrics of one finished motion (a dataclass such as RunMetrics, or a dict)."""

@@ -27,3 +27,7 @@ def non_negative_float(text: str) -> float:
 
 def positive_float(text: str) -> float:
     return _number(float, text, lambda v: v > 0.0, "a number > 0")
+
+
+def port_number(text: str) -> int:
+    return _number(int, text, lambda v: 0 <= v <= 65535, "a port number 0..65535 (0: any free port)")

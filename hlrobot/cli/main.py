@@ -30,6 +30,7 @@ SUBCOMMANDS = [
     "echo_cmd",
     "record_cmd",
     "plot_cmd",
+    "view_cmd",
     "plan_cmd",
     "bench_cmd",
 ]

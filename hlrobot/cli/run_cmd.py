@@ -39,12 +39,12 @@ def _references(args: argparse.Namespace, cfg, session):
     if args.trajectory is not None:
         from hlrobot.control.trajectory import TaskTrajectory
 
-        return TaskTrajectory.load(args.trajectory), {"source": str(args.trajectory)}
+        return TaskTrajectory.load(args.trajectory), {"source": str(args.trajectory)}, []
     # built in the session's worker while the loop keeps answering the robot
     if args.test_motion:
         session.loop.run(max_cycles=5)
         traj = session.run_job("hlrobot.app.jobs:standard_motion", cfg.robot, session.loop.state.q_rad.copy(), False, cfg.robot.ee_frame)
-        return traj, {"source": "test motion"}
+        return traj, {"source": "test motion"}, []
     return session.run_job("hlrobot.app.jobs:plan_references", cfg, args.task, args.obstacles, args.task)
 
 
@@ -81,10 +81,11 @@ def _run(args: argparse.Namespace) -> int:
     # on the bus like serve and demo: watch it, e-stop and re-arm it with the same tools; its state
     # changes (trips, holds, aborts, the link leaving command mode) are printed once each
     with robot_session(cfg, with_sim=args.with_sim, bus=cfg.bus.enabled, events_prefix="hlrobot run") as s:
-        traj, info = _references(args, cfg, s)
+        traj, info, obstacles = _references(args, cfg, s)
+        name = args.task or ("test motion" if args.test_motion else args.trajectory.stem)
         print(f"hlrobot run: {info.get('source', args.task)}: {traj.duration_s:.2f} s of references, controller {cfg.controller.kind}", flush=True)
         try:
-            res = s.execute(traj, settle_s=args.settle)
+            res = s.execute(traj, settle_s=args.settle, name=name, obstacles=obstacles, plan_summary=info)
         except ExecutionError as exc:
             print(f"hlrobot run: {exc}", file=sys.stderr)
             return 1

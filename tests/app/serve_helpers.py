@@ -27,6 +27,7 @@ class RunningServe:
     thread: threading.Thread
     out: dict = field(default_factory=dict)  # what serve returned, once it ended
     errors: list = field(default_factory=list)  # what it raised
+    port: int = 0  # the runtime's bus port (tcp/127.0.0.1:port)
 
 
 @contextmanager
@@ -36,7 +37,7 @@ def running_serve(max_goals: int | None = None) -> Iterator[RunningServe]:
     bus = BusConfig(listen=[f"tcp/127.0.0.1:{port}"])
     cfg = dataclasses.replace(sim_test_config("lockstep"), bus=bus)
     stop = threading.Event()
-    run = RunningServe(tool=None, thread=threading.Thread(target=lambda: None))
+    run = RunningServe(tool=None, thread=threading.Thread(target=lambda: None), port=port)
 
     def body() -> None:
         try:

@@ -5,17 +5,21 @@ from __future__ import annotations
 
 import json
 import time
+from types import SimpleNamespace
 
 import jsonschema
+import numpy as np
 import pytest
 from mcap.reader import make_reader
 
 from bus_helpers import ROBOT, Collector, LoopThread, bus_config, free_port, mock_runtime, tool_session
+from hlrobot.app.plan_topic import plan_body
 from hlrobot.bus.codec import encode
 from hlrobot.bus.mcap_recording import McapRecordingWriter, read_mcap
 from hlrobot.bus.recording import RecordingError, read_recording
 from hlrobot.bus.schemas import SCHEMAS, schema_for
 from hlrobot.cli.main import main
+from hlrobot.config.tasks import ObstacleConfig
 
 pytestmark = pytest.mark.bus
 ROOT = f"hlrobot/{ROBOT}"
@@ -43,7 +47,9 @@ def published():
             bus.telemetry.on_event("motion", {"name": "m", "status": "aborted", "reason": "test"})
             bus.telemetry.on_event("link/mode", {"mode": "monitor", "previous": "command", "t_s": 1.0, "cycle": 3, "why": "test"})
             bus.telemetry.on_event("runtime/exception", {"type": "E", "message": "m", "cycle": 3})
-            bus.telemetry.publish_plan("T1", {"status": "ok"}, {"t_s": [0.0, 1.0]})
+            traj = SimpleNamespace(t_s=np.linspace(0.0, 1.0, 1001), p_ee_m=np.zeros((1001, 3)), p_elbow_m=np.ones((1001, 3)))
+            obstacles = [ObstacleConfig(kind="box", center_m=(0.5, 0.0, 0.2), size_m=(0.1, 0.2, 0.3)), ObstacleConfig(kind="sphere", center_m=(0.0, 0.4, 0.1), radius_m=0.1)]
+            bus.telemetry.publish("plan", "plan", plan_body("T1", {"status": "ok"}, traj, obstacles))  # as Session.execute sends it
             bus.telemetry.publish_metrics("T1", {"ee_position_error_mean_m": 0.001})
             col.wait_for(lambda k, p: k.endswith("/metrics"), 10.0)
     finally:

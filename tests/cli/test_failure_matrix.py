@@ -47,6 +47,11 @@ CASES = [
     (["estop", "--timeout", "-1"], 2, "'-1' not allowed; allowed: a number > 0"),
     (["echo", "state", "--zenoh-config", "nope.json5", "--duration", "0.1"], 2, "Zenoh config file not found"),
     (["bus", "init", "--dir", "/proc/nope"], 2, "cannot write the logins in /proc/nope"),
+    (["view"], 2, "--config is needed"),  # run in an empty folder: no configs/sim.yaml to default to
+    (["view", "--config", "nope.yaml"], 2, "missing file"),
+    (["view", "--config", SIM, "--port", "70000"], 2, "'70000' not allowed; allowed: a port number 0..65535"),
+    (["view", "--config", SIM, "--rate", "500"], 2, "rate_hz must be in [0.5, 120]"),
+    (["view", "--config", SIM, "--host", "203.0.113.7", "--duration", "0.1"], 1, "cannot serve on 203.0.113.7"),
 ]
 
 
