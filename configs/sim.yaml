@@ -20,6 +20,8 @@ driver:
     # realtime: the KRC's wall-clock cycle (hlrobot run/serve/sim); hlrobot demo and experiment
     # use lockstep unless given --timing realtime (see the README's Benchmarks for why)
     timing: realtime
+    # 1 kHz: the KRL program on the robot calls friOpen(1) (the published FRIControl.src calls
+    # friOpen(2); without this line the emulator runs that program's 2 ms cycle)
     cycle_s: 0.001
     physics_dt_s: 0.0005
     remote_host: 127.0.0.1

@@ -130,7 +130,7 @@ def run(args: argparse.Namespace) -> int:
                 {"pid": os.getpid(), "local_port": srv.local_port, "remote_host": srv.remote_address[0], "remote_port": srv.remote_address[1]},
             )
 
-    max_cycles = None if args.duration is None else int(round(args.duration / setup.simulator.cycle_s))
+    max_cycles = None if args.duration is None else int(round(args.duration / setup.simulator.fri_cycle_s))
     if args.status_every > 0:
         threading.Thread(target=_status_loop, args=(server, stop, args.status_every, log), daemon=True).start()
     code = 0

@@ -149,7 +149,7 @@ class KrcController:
         self.tau_max = tau_max
         self.qd_cmd_max = cfg.command_velocity_fraction * qd_max
         self.qd_stop = cfg.velocity_stop_fraction * qd_max
-        self.cycle_s = cfg.cycle_s
+        self.cycle_s = cfg.fri_cycle_s
         self.substeps = cfg.substeps
         self.omega = law.omega_of(cfg.position_bandwidth_hz)
         self.zeta = cfg.position_damping_ratio

@@ -21,8 +21,8 @@ program):
     already reads 30 (a stale close request of the previous run must not end this one). The
     program polls the mailbox every ``POLL_S`` (50 ms) of robot time and shows a message for
     ``MESSAGE_S`` (0.3 s) after each call (friOpen, friStart, friStop, friClose) before it polls
-    again, so a request takes tens to hundreds of milliseconds. (It opens FRI with friOpen(2), a
-    2 ms cycle; the emulator's cycle is ``cycle_s``, 1 ms by default.)
+    again, so a request takes tens to hundreds of milliseconds. It opens FRI with friOpen(2), a
+    2 ms cycle: the emulator's cycle unless ``cycle_s`` is set (SimulatorConfig.fri_cycle_s).
 
 friFirstApp's start requests are edge-armed: after the KRC falls back to MON by itself (missing
 answers, quality, limits) a remote that keeps writing 10 is not restarted; it must first write

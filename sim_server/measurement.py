@@ -47,7 +47,7 @@ class MeasurementWriter:
         v = self.view
         v.temperature[:] = TEMPERATURE_C
         v.cmd_cart_pos_fri_offset[:] = _EYE34
-        self._cycle_s = cfg.cycle_s
+        self._cycle_s = cfg.fri_cycle_s
         self._contact_written = False
         self._hold_version = -1
         self._cart_offset_written = False

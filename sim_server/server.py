@@ -113,7 +113,7 @@ class SimServer:
         rng_out, rng_in = (np.random.default_rng(s) for s in np.random.SeedSequence(config.seed).spawn(2))
         self.link = KrcLink(config, FaultInjector(config.faults.to_remote, rng_out), FaultInjector(config.faults.from_remote, rng_in))
         self.writer = MeasurementWriter(config)
-        self.pacer = RealtimePacer(config.cycle_s, config.overrun_threshold_cycles, config.resync_lateness_cycles)
+        self.pacer = RealtimePacer(config.fri_cycle_s, config.overrun_threshold_cycles, config.resync_lateness_cycles)
         self.counters = LinkCounters()
         self.quality = FriQuality.UNACCEPTABLE
         self.quality_cycles = {q.name: 0 for q in FriQuality}
@@ -256,7 +256,7 @@ class SimServer:
         cpu_ns = time.thread_time_ns()
         self.cycle_cpu.add((cpu_ns - self._cycle_cpu_ns) * 1e-9)
         self._cycle_cpu_ns = cpu_ns
-        t_sim = self.cycle * self.cfg.cycle_s
+        t_sim = self.cycle * self.cfg.fri_cycle_s
         self._handle_api_requests()
         if self._packet_open:
             self._close_packet()
@@ -324,7 +324,7 @@ class SimServer:
         self.link.send(self.writer.payload, now)
         released: int | None = seq
         if self.link.out.active:
-            window_end = now if self._realtime else t_sim + self.cfg.cycle_s * (1.0 - 1e-6)
+            window_end = now if self._realtime else t_sim + self.cfg.fri_cycle_s * (1.0 - 1e-6)
             out = self.link.flush_due(window_end)
             released = seq if seq in out else (out[-1] if out else None)
         self._cur_seq, self._packet_open = seq, True
@@ -363,7 +363,7 @@ class SimServer:
             c.cmd_measurements += 1
             c.cmd_on_time += self._cur_on_time
         self._packet_open = False
-        self.quality = rate_quality(self.stats, self.cfg.quality, self.cfg.cycle_s)
+        self.quality = rate_quality(self.stats, self.cfg.quality, self.cfg.fri_cycle_s)
         self.quality_cycles[_QUALITY_NAME[self.quality]] += 1
 
     # ---- receiving -------------------------------------------------------------------------------------
@@ -412,7 +412,7 @@ class SimServer:
     def _wait_lockstep(self, t_sim: float, released: int | None) -> None:
         """Wait for the answer to the measurement that left this cycle (with delays: an older one)."""
         link = self.link
-        window_end = t_sim + self.cfg.cycle_s * (1.0 - 1e-6)
+        window_end = t_sim + self.cfg.fri_cycle_s * (1.0 - 1e-6)
         tag = self._lockstep_tag
         # while shutting down, a remote that has gone quiet is not waited for
         if released is not None and not (self._ending > 0 and self.stats.consecutive_misses > 0):
@@ -422,7 +422,7 @@ class SimServer:
             stalled = self._stalled
             answers_before = self.counters.answers
             # the program is ending (friClose's notice cycles): a remote that closed is not waited for long
-            wait_s = self.cfg.cycle_s if stalled else (min(_ENDING_WAIT_S, self.cfg.lockstep_answer_timeout_s) if self._ending > 0 else self.cfg.lockstep_answer_timeout_s)
+            wait_s = self.cfg.fri_cycle_s if stalled else (min(_ENDING_WAIT_S, self.cfg.lockstep_answer_timeout_s) if self._ending > 0 else self.cfg.lockstep_answer_timeout_s)
             give_up = time.monotonic() + wait_s
             link.drain(t_sim, self._on_command, tag)
             while not link.await_seen:
@@ -433,7 +433,7 @@ class SimServer:
                         self.counters.stalls += 1
                         self._stalled = True
                         log.warning("lockstep stall at cycle %d: no answer to measurement %d within %g s; the cycle counts as missed, and "
-                                    "until the remote answers again each cycle waits %g s", self.cycle, released, self.cfg.lockstep_answer_timeout_s, self.cfg.cycle_s)
+                                    "until the remote answers again each cycle waits %g s", self.cycle, released, self.cfg.lockstep_answer_timeout_s, self.cfg.fri_cycle_s)
                     break
                 if self._stop.is_set() and self._ending <= 0:
                     break  # a stop request does not wait out a long answer timeout
@@ -449,7 +449,7 @@ class SimServer:
         else:
             link.drain(t_sim, self._on_command, tag)
             if self.fsm.state is FriState.OFF:
-                time.sleep(self.cfg.cycle_s)  # nothing to wait for: do not spin
+                time.sleep(self.cfg.fri_cycle_s)  # nothing to wait for: do not spin
         link.deliver_due(window_end, self._on_command, use_due_time=True)
 
     def _lockstep_tag(self, refl: int) -> float:
@@ -528,20 +528,20 @@ class SimServer:
 
     # ---- interface open / close ------------------------------------------------------------------------
     def _open(self, reason: str) -> None:
-        tr = self.fsm.open(self.cycle, self.cycle * self.cfg.cycle_s, reason)
+        tr = self.fsm.open(self.cycle, self.cycle * self.cfg.fri_cycle_s, reason)
         if tr is None:
             return
         self._state_filled = False
         self.stats.reset()
         self.inbox.reset()
-        self.krl.on_open(self.cycle * self.cfg.cycle_s)
+        self.krl.on_open(self.cycle * self.cfg.fri_cycle_s)
         self.quality = FriQuality.UNACCEPTABLE
         self._packet_open = False
         log.info("cycle %d: OFF -> MON (%s); sending to %s:%d from port %d", self.cycle, reason, *self.remote_address, self.local_port)
 
     def _begin_ending(self, reason: str, exit_after: bool) -> None:
         """Leave CMD now; send the KRL quit codes for a few cycles; then OFF."""
-        t = self.cycle * self.cfg.cycle_s
+        t = self.cycle * self.cfg.fri_cycle_s
         self._ending_exit = self._ending_exit or exit_after
         if self.fsm.state is FriState.OFF:
             self._ending = 0
@@ -554,7 +554,7 @@ class SimServer:
             self._ending_reason = reason
 
     def _finish_ending(self) -> None:
-        t = self.cycle * self.cfg.cycle_s
+        t = self.cycle * self.cfg.fri_cycle_s
         for tr in self.fsm.close(self.cycle, t, getattr(self, "_ending_reason", "friClose")):
             self._on_transition(tr, None)
         if self._packet_open:
@@ -595,7 +595,7 @@ class SimServer:
         """A cheap snapshot for status lines (not thread-synchronised; approximate)."""
         return {
             "cycle": self.cycle,
-            "t_s": round(self.cycle * self.cfg.cycle_s, 3),
+            "t_s": round(self.cycle * self.cfg.fri_cycle_s, 3),
             "state": self.fsm.state.name,
             "quality": self.quality.name,
             "answer_rate": round(self.stats.answer_rate, 4),
@@ -608,10 +608,10 @@ class SimServer:
         """Everything a run did, JSON-serialisable."""
         cfg, c = self.cfg, self.counters
         wall = max((self._wall_end or time.monotonic()) - self._wall_start, 1e-9)
-        sim_t = self.cycle * cfg.cycle_s
+        sim_t = self.cycle * cfg.fri_cycle_s
         out: dict[str, object] = {
             "timing": cfg.timing,
-            "cycle_s": cfg.cycle_s,
+            "cycle_s": cfg.fri_cycle_s,
             "cycles": self.cycle,
             "sim_time_s": round(sim_t, 6),
             "wall_time_s": round(wall, 6),

@@ -51,7 +51,7 @@ class Runtime:
 
 def nominal_cycle_s(cfg: AppConfig) -> float:
     """The robot's expected cycle: the emulator's when configured, else FRI's usual 1 ms."""
-    return cfg.driver.simulator.cycle_s if cfg.driver.simulator is not None else 0.001
+    return cfg.driver.simulator.fri_cycle_s if cfg.driver.simulator is not None else 0.001
 
 
 def build_safety(cfg: AppConfig, model: ArmModel) -> SafetyFilter:

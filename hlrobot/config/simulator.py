@@ -77,11 +77,20 @@ class FaultConfig:
     from_remote: DirectionFaultConfig = param(DirectionFaultConfig(), doc="commands, remote -> KRC")
 
 
+#: the FRI cycle each emulated KRL program opens with [s]: FRIControl.src calls friOpen(2); the
+#: friFirstApp program is the emulator's own reading of KUKA's sample, opened at 1 ms
+FRI_OPEN_CYCLE_S = {"stanford": 0.002, "fri_first_app": 0.001}
+
+
 @dataclass(frozen=True, kw_only=True)
 class SimulatorConfig:
     # ---- timing -----------------------------------------------------------------------------
     timing: Literal["realtime", "lockstep"] = param("realtime", doc="realtime: paced by deadlines; lockstep: waits for each answer")
-    cycle_s: float = param(0.001, lo=0.001, hi=0.1, unit="s", doc="desiredMsrSampleTime (friOpen takes whole milliseconds)")
+    cycle_s: float | None = param(
+        None, lo=0.001, hi=0.1, unit="s",
+        doc="the FRI cycle, desiredMsrSampleTime: friOpen's argument (whole milliseconds); null: the emulated KRL program's own "
+        "(stanford: 2 ms, FRIControl.src calls friOpen(2); fri_first_app: 1 ms)",
+    )
     physics_dt_s: float = param(0.0005, lo=1e-5, hi=0.01, unit="s", doc="MuJoCo timestep; must divide cycle_s")
     lockstep_answer_timeout_s: float = param(
         10.0, lo=0.001, hi=60.0, unit="s",
@@ -174,19 +183,25 @@ class SimulatorConfig:
     seed: int = param(0, lo=0)
 
     @property
+    def fri_cycle_s(self) -> float:
+        """The FRI cycle the emulator runs [s]: ``cycle_s``, or the KRL program's friOpen cycle."""
+        return self.cycle_s if self.cycle_s is not None else FRI_OPEN_CYCLE_S[self.mailbox]
+
+    @property
     def substeps(self) -> int:
         """Physics steps per FRI cycle."""
-        return int(round(self.cycle_s / self.physics_dt_s))
+        return int(round(self.fri_cycle_s / self.physics_dt_s))
 
     def check(self) -> None:
-        ms = self.cycle_s * 1000.0
+        cycle_s = self.fri_cycle_s
+        ms = cycle_s * 1000.0
         if abs(ms - round(ms)) > 1e-6:
-            raise FieldValueError("cycle_s", self.cycle_s, "whole milliseconds from 0.001 to 0.1 s (friOpen takes ms)", "not a whole number of milliseconds")
-        n = self.cycle_s / self.physics_dt_s
+            raise FieldValueError("cycle_s", cycle_s, "whole milliseconds from 0.001 to 0.1 s (friOpen takes ms)", "not a whole number of milliseconds")
+        n = cycle_s / self.physics_dt_s
         if abs(n - round(n)) > 1e-6 * n:
-            divisors = [f"{self.cycle_s / k:.6g}" for k in (1, 2, 4, 5, 10) if self.cycle_s / k >= 1e-5]
+            divisors = [f"{cycle_s / k:.6g}" for k in (1, 2, 4, 5, 10) if cycle_s / k >= 1e-5]
             raise FieldValueError(
-                "physics_dt_s", self.physics_dt_s, f"an integer divisor of cycle_s = {self.cycle_s} s, e.g. {', '.join(divisors)}", "does not divide the FRI cycle"
+                "physics_dt_s", self.physics_dt_s, f"an integer divisor of cycle_s = {cycle_s} s, e.g. {', '.join(divisors)}", "does not divide the FRI cycle"
             )
         omega_dt = 2.0 * math.pi * self.position_bandwidth_hz * self.physics_dt_s
         if omega_dt > 0.3:

@@ -46,6 +46,20 @@ def test_minimum_jerk_ee_motion_is_tracked_within_the_targets():
     assert summary["returncode"] == 0 and summary["state_cycles"]["CMD"] > 2000
 
 
+def test_the_same_motion_is_tracked_at_the_stanford_program_s_own_2_ms_cycle():
+    """FRIControl.src calls friOpen(2): without cycle_s the emulator runs 500 Hz, and the runtime
+    (controller, watchdog, safety filter, recorder) follows the cycle each measurement carries."""
+    import dataclasses
+
+    cfg = sim_test_config()
+    cfg = dataclasses.replace(cfg, driver=dataclasses.replace(cfg.driver, simulator=dataclasses.replace(cfg.driver.simulator, cycle_s=None)))
+    res, m, rec, summary = _run(cfg, _test_motion)
+    assert res.ok, res.motion.reason
+    assert np.diff(rec["t_s"]) == pytest.approx(0.002)
+    assert m.ee_position_error_mean_m < 5e-3 and m.ee_orientation_error_mean_rad < 0.02 and m.ee_speed_peaks == 1
+    assert summary["cycle_s"] == 0.002 and summary["state_cycles"]["CMD"] > 1000
+
+
 def _swung_elbow(model, q, angle_rad):
     """The elbow position rotated by ``angle_rad`` about the shoulder-wrist axis (the self-motion circle)."""
     from hlrobot.geometry.so3 import exp_so3

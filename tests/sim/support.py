@@ -28,7 +28,8 @@ LOCKSTEP_TIMEOUT_S = 2.0
 
 
 def sim_config(remote_port: int, **overrides: Any) -> SimulatorConfig:
-    base: dict[str, Any] = dict(timing="lockstep", local_port=0, remote_port=remote_port, lockstep_answer_timeout_s=LOCKSTEP_TIMEOUT_S)
+    # the 1 kHz cycle of configs/sim.yaml (the Stanford program's own friOpen(2) has its own test)
+    base: dict[str, Any] = dict(timing="lockstep", cycle_s=0.001, local_port=0, remote_port=remote_port, lockstep_answer_timeout_s=LOCKSTEP_TIMEOUT_S)
     base.update(overrides)
     return SimulatorConfig(**base)
 

@@ -19,10 +19,14 @@ def _check(**kw) -> None:
     SimulatorConfig(**kw).check()
 
 
-def test_defaults_are_valid_and_two_substeps():
-    cfg = SimulatorConfig()
+def test_the_cycle_is_the_krl_program_s_friopen_unless_set():
+    cfg = SimulatorConfig()  # the Stanford program: FRIControl.src calls friOpen(2)
     cfg.check()
-    assert cfg.substeps == 2
+    assert (cfg.mailbox, cfg.fri_cycle_s, cfg.substeps) == ("stanford", 0.002, 4)
+    first = SimulatorConfig(mailbox="fri_first_app")
+    assert (first.fri_cycle_s, first.substeps) == (0.001, 2)
+    set_ = SimulatorConfig(cycle_s=0.001)
+    assert (set_.fri_cycle_s, set_.substeps) == (0.001, 2)
 
 
 @pytest.mark.parametrize("dt", [0.0003, 0.0007, 0.0004])

@@ -23,7 +23,7 @@ ARM = lwr4_model(MOUNT)
 
 
 def _pair(**kw) -> tuple[SimServer, SimServer]:
-    base = dict(timing="lockstep", local_port=0, remote_port=9, **kw)
+    base = dict(timing="lockstep", local_port=0, remote_port=9, **{"cycle_s": 0.001, **kw})
     return SimServer(SimulatorConfig(physics_kernel="compiled", **base), MOUNT), SimServer(SimulatorConfig(physics_kernel="python", **base), MOUNT)
 
 

@@ -18,7 +18,7 @@ LIM = ARM.limits
 
 
 def _krc(**kw) -> KrcController:
-    cfg = SimulatorConfig(**kw)
+    cfg = SimulatorConfig(**{"cycle_s": 0.001, **kw})
     return KrcController(cfg, LIM.q_min_rad, LIM.q_max_rad, LIM.qd_max_rad_s, LIM.tau_max_nm, lambda q: ARM.fk(q, "flange"), ARM.joint_names)
 
 

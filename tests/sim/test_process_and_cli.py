@@ -41,7 +41,9 @@ def test_realtime_subprocess_handshake_hold_and_clean_stop():
                 drv.read(state, 0.5)
                 drv.write(cmd)
             assert drv.measurement is not None
-            assert drv.link_stats()["krc"]["desired_msr_sample_time_s"] == pytest.approx(0.001)
+            # no cycle_s: the Stanford program's own friOpen(2), and the driver follows it
+            assert drv.link_stats()["krc"]["desired_msr_sample_time_s"] == pytest.approx(0.002)
+            assert state.cycle_s == pytest.approx(0.002)
         finally:
             drv.close()
     s = sim.summary
@@ -53,7 +55,7 @@ def test_realtime_subprocess_handshake_hold_and_clean_stop():
 
 
 def test_cli_runs_for_a_duration_and_writes_the_summary(tmp_path):
-    cfg = SimulatorConfig(timing="lockstep", local_port=0, remote_port=9, lockstep_answer_timeout_s=0.001)
+    cfg = SimulatorConfig(timing="lockstep", cycle_s=0.001, local_port=0, remote_port=9, lockstep_answer_timeout_s=0.001)
     write_sim_setup(tmp_path / "sim.yaml", cfg, MountConfig(preset="industrial"))
     out = tmp_path / "summary.json"
     proc = subprocess.run(
