@@ -7,4 +7,9 @@ cartesian_elbow:
   elbow_stiffness: [100.0, 100.0, 100.0]
   elbow_damping: [10.0, 10.0, 10.0]
   projector: dynamic
+  # joint-limit task in the EE null space, sharing the self-motion with the elbow task: acts
+  # within 0.35 rad of a limit (hlrobot/control/joint_limit_task.py)
+  joint_limit_zone_rad: 0.35
+  joint_limit_stiffness_nm_rad: 60.0
+  joint_limit_damping_nms_rad: 5.0
   feedforward: true

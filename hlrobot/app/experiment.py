@@ -173,3 +173,51 @@ def format_table(report: dict) -> str:
         f"{report['wall_s']} s"
     )
     return "\n".join(lines)
+
+
+#: the README's experiment table lies between these lines; ``hlrobot experiment --readme`` rewrites it
+README_BEGIN = "<!-- experiment table: written by `hlrobot experiment --readme README.md` -->"
+README_END = "<!-- end of experiment table -->"
+
+
+def _status_text(c: dict) -> str:
+    if c["status"] in ("infeasible", "not executable", "plan failed"):
+        return f"{c['status']} (refused before moving)" if c["status"] != "plan failed" else c["status"]
+    if c["status"] == "aborted":
+        return f"aborted: {c['detail'].split(' (')[0]}" if c["detail"] else "aborted"
+    return c["status"]
+
+
+def markdown_table(report: dict) -> str:
+    """The cells as the README's Markdown table, with the summary line and the sweep's wall time."""
+    rows = [
+        "| task | mount | obstacles | status | fPCs | hand clearance [m] | robot clearance [m] | EE error mean / max [mm] | orientation error mean [rad] "
+        "| elbow error mean [mm] | speed peaks (executed/ref) | paper's figures met |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for c in report["cells"]:
+        m, p = c["metrics"], c["plan"]
+        f = lambda v, s=1.0, d=1: "-" if v is None else f"{v * s:.{d}f}"  # noqa: E731
+        err = f"{f(m.get('ee_position_error_mean_m'), 1e3)} / {f(m.get('ee_position_error_max_m'), 1e3)}" if m else "-"
+        peaks = f"{m['ee_speed_peaks']}/{m['ee_reference_speed_peaks']}" if m else "-"
+        met = ("yes" if all(c["paper_figures_met"].values()) else "no") if c["paper_figures_met"] else "-"
+        rows.append(
+            f"| {c['task']} | {c['mount']} | {c['scene']} | {_status_text(c)} | {p.get('components_enrolled', '-') if p else '-'} "
+            f"| {f(p.get('min_clearance_m') if p else None, 1, 3)} | {f(c['robot_clearance_m'], 1, 3)} | {err} "
+            f"| {f(m.get('ee_orientation_error_mean_rad'), 1, 3)} | {f(m.get('elbow_error_mean_m'), 1e3, 0)} | {peaks} | {met} |"
+        )
+    s = report["summary"]
+    rows.append("")
+    rows.append(f"{s['completed']}/{s['cells']} cells completed, the paper's figures met in {s['paper_figures_met']}; "
+                f"the sweep took {report['wall_s']:.0f} s (lockstep emulator, this machine).")
+    return "\n".join(rows)
+
+
+def replace_readme_table(text: str, table: str) -> str:
+    """``text`` with the part between README_BEGIN and README_END replaced by ``table``."""
+    try:
+        head, rest = text.split(README_BEGIN, 1)
+        _old, tail = rest.split(README_END, 1)
+    except ValueError:
+        raise ValueError(f"the README has no experiment table between the lines {README_BEGIN!r} and {README_END!r}") from None
+    return f"{head}{README_BEGIN}\n{table}\n{README_END}{tail}"

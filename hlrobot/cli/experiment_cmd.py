@@ -25,13 +25,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--obstacles", type=_csv, default=("none", "paper"), help="comma-separated scenes (default none,paper)")
     p.add_argument("--timing", choices=["lockstep", "realtime"], default="lockstep", help="emulator timing (default lockstep)")
     p.add_argument("--json", type=Path, help="write the full report as JSON")
+    p.add_argument("--readme", type=Path, metavar="FILE", help="rewrite the experiment table of this README (between its marker lines)")
     p.set_defaults(func=_run)
 
 
 def _run(args: argparse.Namespace) -> int:
-    from hlrobot.app.experiment import ExperimentOptions, format_table, run_experiment
+    from hlrobot.app.experiment import ExperimentOptions, format_table, markdown_table, replace_readme_table, run_experiment
     from hlrobot.cli.progress import Progress
-    from hlrobot.config.robot import MountConfig
 
     bad = [m for m in args.mounts if m not in ("anthropomorphic", "industrial")]
     if bad:
@@ -47,6 +47,12 @@ def _run(args: argparse.Namespace) -> int:
     except KeyError as exc:
         print(f"hlrobot experiment: {exc.args[0]}", file=sys.stderr)
         return 2
+    if args.readme is not None:  # checked before the sweep: its markers must be there
+        try:
+            replace_readme_table(args.readme.read_text(), "")
+        except (OSError, ValueError) as exc:
+            print(f"hlrobot experiment: --readme {args.readme}: {exc}", file=sys.stderr)
+            return 2
     opts = ExperimentOptions(config=args.config, tasks=args.tasks, mounts=args.mounts, scenes=args.obstacles, timing=args.timing)
     n = len(opts.tasks) * len(opts.mounts) * len(opts.scenes)
     with Progress(f"experiment: {n} cells", total=n) as bar:
@@ -57,4 +63,7 @@ def _run(args: argparse.Namespace) -> int:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps(report, indent=2, default=float))
         print(f"report written to {args.json}")
+    if args.readme is not None:
+        args.readme.write_text(replace_readme_table(args.readme.read_text(), markdown_table(report)))
+        print(f"experiment table written to {args.readme}")
     return 0

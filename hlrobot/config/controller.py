@@ -31,6 +31,12 @@ class CartesianElbowConfig:
     kernel: Literal["compiled", "python"] = param(
         "compiled", doc="compiled: the law's algebra in C after one Pinocchio pass (~20 us a cycle); python: its numpy definition (~60 us)"
     )
+    joint_limit_zone_rad: float = param(
+        0.0, lo=0.0, hi=1.0, unit="rad",
+        doc="joint-limit task in the EE null space (shared with the elbow task): acts within this distance of a limit; 0: off",
+    )
+    joint_limit_stiffness_nm_rad: float = param(60.0, lo=0.0, hi=1000.0, unit="Nm/rad", doc="its spring, per rad inside the zone")
+    joint_limit_damping_nms_rad: float = param(5.0, lo=0.0, hi=1000.0, unit="Nms/rad", doc="its damping of motion towards the limit (at the limit)")
 
     #: stiffness bounds: the KRC's own Cartesian impedance range (5000 N/m, 300 Nm/rad), beyond which
     #: a 1 kHz torque loop on this arm is no longer stable

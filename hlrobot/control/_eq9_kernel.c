@@ -6,14 +6,15 @@
  * cartesian_elbow.py stays the definition (``kernel: python``); tests hold both to it and to a
  * literal transcription of Eq. 7-9.
  *
- *   tau = J1^T F1 + x + (c - g)                         x = J2^T (K2 e2 + D2 de2) - D_null qd
+ *   tau = J1^T F1 + x + (c - g)             x = J2^T (K2 e2 + D2 de2) - D_null qd + tau_jl
  *   F1  = K1 e1 + D1 de1 + Lambda1 (a_ref - dJ1 qd - (M^-1 J1^T)^T x)         (dynamic projector)
  *
  * which is the EE impedance and feed-forward (Eq. 7) plus N1 x with N1 = I - J1^T J1#^T,
  * J1# = M^-1 J1^T Lambda1 (Eq. 8-9), the projection folded into the one Lambda1 product. With
  * the static projector x is replaced by (I - J1^T (J1 J1^T + d^2 I)^-1 J1) x and does not enter
  * F1. Lambda1 = (J1 M^-1 J1^T)^-1 with eigenvalues floored at d^2, and with ``ratio`` damping
- * D1 = Lambda1^1/2 .* W from the same eigendecomposition.
+ * D1 = Lambda1^1/2 .* W from the same eigendecomposition. ``tau_jl`` is the torque of
+ * the joint-limit task (hlrobot/control/joint_limit_task.py), computed here from q and the limits.
  */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
@@ -31,21 +32,24 @@ enum {
     I_TAU, I_E1, I_E2,                                      /* outputs */
     I_J1, I_DJ1, I_J2, I_MINV, I_NLE, I_G, I_QD, I_T, I_P_EL, /* model terms at (q, qd) */
     I_P_REF, I_R_REF, I_V_REF, I_A_REF, I_P_EL_REF, I_V_EL_REF,
-    I_K1, I_D1, I_W, I_K2, I_D2,
+    I_K1, I_D1, I_W, I_K2, I_D2, I_Q, I_Q_MIN, I_Q_MAX,
     I_COUNT
 };
 static const Py_ssize_t LEN[I_COUNT] = {
     N, 6, 3,
     6 * N, 6 * N, 6 * N, N * N, N, N, N, 16, 3,
     3, 9, 6, 6, 3, 3,
-    6, 6, 36, 3, 3,
+    6, 6, 36, 3, 3, N, N, N,
 };
 static const char *NAME[I_COUNT] = {
     "tau", "e1", "e2", "J1", "dJ1", "J2", "Minv", "nle", "g", "qd", "T", "p_elbow",
-    "p_ref", "R_ref", "v_ref", "a_ref", "p_elbow_ref", "v_elbow_ref", "K1", "D1", "W", "K2", "D2",
+    "p_ref", "R_ref", "v_ref", "a_ref", "p_elbow_ref", "v_elbow_ref", "K1", "D1", "W", "K2", "D2", "q", "q_min", "q_max",
 };
 
-static void law(double **a, double d_null, double damping, long flags) {
+/* the joint-limit task's gains (hlrobot/control/joint_limit_task.py); zone 0: off */
+typedef struct { double zone, k, d; } JointLimitGains;
+
+static void law(double **a, double d_null, double damping, long flags, JointLimitGains jl) {
     const double *J1 = a[I_J1], *dJ1 = a[I_DJ1], *J2 = a[I_J2], *Minv = a[I_MINV], *qd = a[I_QD], *T = a[I_T];
     double *tau = a[I_TAU], *e1 = a[I_E1], *e2 = a[I_E2];
     double MinvJ1T[N * 6], A[36], w[6], V[36], Vs[36], Lam[36], D1[36];
@@ -108,6 +112,18 @@ static void law(double **a, double d_null, double damping, long flags) {
             e2[0] = e2[1] = e2[2] = 0.0;
         }
         for (int k = 0; k < N; k++) x[k] -= d_null * qd[k];
+        if (jl.zone > 0.0) { /* joint-limit task: spring and one-sided damper inside the zone */
+            const double *q = a[I_Q], *qmin = a[I_Q_MIN], *qmax = a[I_Q_MAX];
+            for (int k = 0; k < N; k++) {
+                double lo = jl.zone - (q[k] - qmin[k]), hi = jl.zone - (qmax[k] - q[k]);
+                lo = lo > 0.0 ? lo : 0.0;
+                hi = hi > 0.0 ? hi : 0.0;
+                double t = jl.k * (lo - hi);
+                if (qd[k] < 0.0) t -= jl.d / jl.zone * qd[k] * lo;
+                if (qd[k] > 0.0) t -= jl.d / jl.zone * qd[k] * hi;
+                x[k] += t;
+            }
+        }
         if (flags & F_STATIC_PROJECTOR) {
             /* x <- x - J1^T (J1 J1^T + d^2 I)^-1 J1 x */
             double G[36], y[6];
@@ -165,18 +181,20 @@ static void law(double **a, double d_null, double damping, long flags) {
 }
 
 /* update(tau, e1, e2, J1, dJ1, J2, Minv, nle, g, qd, T, p_elbow, p_ref, R_ref, v_ref, a_ref,
- *        p_elbow_ref, v_elbow_ref, K1, D1, W, K2, D2, d_null, damping, flags)
+ *        p_elbow_ref, v_elbow_ref, K1, D1, W, K2, D2, q, q_min, q_max, d_null, damping, flags,
+ *        jl_zone, jl_stiffness, jl_damping)
  * All arrays contiguous float64 (J1, dJ1, J2: 6 x 7 world-aligned [v; w]; only J2's first three
  * rows are read). Writes tau [Nm], e1 [m; rad] and e2 [m]. */
 static PyObject *update(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
     (void)self;
-    if (nargs != I_COUNT + 3) {
-        PyErr_Format(PyExc_TypeError, "update takes %d arguments, got %zd", I_COUNT + 3, nargs);
+    if (nargs != I_COUNT + 6) {
+        PyErr_Format(PyExc_TypeError, "update takes %d arguments, got %zd", I_COUNT + 6, nargs);
         return NULL;
     }
     double d_null = PyFloat_AsDouble(args[I_COUNT]);
     double damping = PyFloat_AsDouble(args[I_COUNT + 1]);
     long flags = PyLong_AsLong(args[I_COUNT + 2]);
+    JointLimitGains jl = {PyFloat_AsDouble(args[I_COUNT + 3]), PyFloat_AsDouble(args[I_COUNT + 4]), PyFloat_AsDouble(args[I_COUNT + 5])};
     if (PyErr_Occurred()) return NULL;
     Py_buffer b[I_COUNT];
     double *a[I_COUNT];
@@ -192,7 +210,7 @@ static PyObject *update(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
         }
         a[got] = (double *)b[got].buf;
     }
-    law(a, d_null, damping, flags);
+    law(a, d_null, damping, flags, jl);
     ret = Py_None;
     Py_INCREF(ret);
 done:

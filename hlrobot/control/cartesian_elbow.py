@@ -2,7 +2,7 @@
 
     tau = J1^T Lambda1 (a_ref - dJ1 qd) + C(q, qd) qd          feed-forward of the reference (Eq. 7)
         + J1^T (K1 e1 + D1 de1)                                 EE Cartesian impedance (Eq. 7)
-        + N1 (J2^T (K2 e2 + D2 de2) - D_null qd)                elbow impedance in the EE null space (Eq. 8-9)
+        + N1 (J2^T (K2 e2 + D2 de2) - D_null qd + tau_jl)       elbow impedance in the EE null space (Eq. 8-9)
 
 with e1 = [p_ref - p; log(R_ref R^T)] and de1 = v_ref - J1 qd at the EE (world frame), e2, de2
 the elbow position error and its rate, and N1 the null-space projector of the EE task:
@@ -13,6 +13,8 @@ has orthonormal rows). Gravity is left to the robot controller (FRI joint impeda
 stiffness: the KRC compensates it), so the output is the torque on top of gravity
 compensation. ``D_null`` is a small joint damping acting only in the null space, which damps
 the self-motion that the elbow spring alone would leave undamped (the paper's D2 = 0).
+``tau_jl`` (``joint_limits``, off unless given) is the joint-limit task of
+:mod:`hlrobot.control.joint_limit_task`, in the same null space as the elbow task.
 
 Damping: ``fixed`` uses D1 as given; ``ratio`` designs D1 from the operational-space inertia
 Lambda1 and K1 for a damping ratio each cycle (:mod:`hlrobot.control.damping_design`).
@@ -31,6 +33,7 @@ import numpy as np
 
 from hlrobot.control.base import ControllerParameterError, TorqueController, gain_vector
 from hlrobot.control.damping_design import ratio_damping_weights
+from hlrobot.control.joint_limit_task import JointLimitGains, JointLimitTask
 from hlrobot.control.projectors import inverse_and_inverse_sqrt_spd, static_nullspace_projector
 from hlrobot.control.reference import Reference
 from hlrobot.control.task_error import pose_error
@@ -76,6 +79,7 @@ class CartesianElbow(TorqueController):
         elbow_enabled: bool = True,
         singular_damping: float = 1e-3,
         kernel: Literal["compiled", "python"] = "compiled",
+        joint_limits: JointLimitGains | None = None,
     ) -> None:
         n = self.name
         self.model = model
@@ -109,6 +113,13 @@ class CartesianElbow(TorqueController):
         self.elbow_enabled = bool(elbow_enabled)
         self.singular_damping = float(singular_damping)
         self.kernel = kernel
+        # the joint-limit task shares the EE null space with the elbow task (see joint_limit_task)
+        self.joint_limit_task = None if joint_limits is None else JointLimitTask(model.limits.q_min_rad, model.limits.q_max_rad, joint_limits)
+        self._tau_null = np.zeros(model.nq)
+        jl = joint_limits or JointLimitGains(zone_rad=1.0)  # the kernel reads zone 0 as off
+        self._jl_args = (float(jl.zone_rad) if joint_limits is not None else 0.0, float(jl.stiffness_nm_rad), float(jl.damping_nms_rad))
+        self._q_min = np.ascontiguousarray(model.limits.q_min_rad, dtype=float)
+        self._q_max = np.ascontiguousarray(model.limits.q_max_rad, dtype=float)
         self._flags = (
             (_FLAG_RATIO if damping == "ratio" else 0) | (_FLAG_FEEDFORWARD if self.feedforward else 0)
             | (_FLAG_ELBOW if self.elbow_enabled else 0) | (_FLAG_STATIC if projector == "static" else 0)
@@ -161,6 +172,8 @@ class CartesianElbow(TorqueController):
         # both go through one Lambda1 product: F1 = K1 e1 + D1 de1 + Lambda1 (a_ref - dJ1 qd - (M^-1 J1^T)^T x)
         if self.elbow_enabled:
             x = self._elbow_torque(m, qd, reference)
+            if self.joint_limit_task is not None:
+                x += self.joint_limit_task.torque(q, qd, self._tau_null)
             if self.projector == "dynamic":
                 u = MinvJ1T.T @ x
                 np.negative(u, out=u)
@@ -206,8 +219,8 @@ class CartesianElbow(TorqueController):
             self._tau, self.last_ee_error, self.last_elbow_error,
             m.jacobian(fee), dJ1, J2, m.mass_matrix_inverse(), m.bias(), m.gravity_torque(), qd, m.pose(fee), p_el,
             p_ref, R_ref, v_ref, a_ref, p_el_ref, v_el_ref,
-            self.K1, self._D1_diag, self._W, self.K2, self.D2,
-            self.D_null, self.singular_damping, flags,
+            self.K1, self._D1_diag, self._W, self.K2, self.D2, state.q_rad, self._q_min, self._q_max,
+            self.D_null, self.singular_damping, flags, *self._jl_args,
         )
         return self._emit(state, self._tau, command)
 

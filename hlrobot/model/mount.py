@@ -27,12 +27,18 @@ MOUNT_PRESETS: dict[str, tuple[tuple[float, float, float], tuple[float, float, f
 
 
 #: where the virtual human's shoulder sits relative to the robot's shoulder (world frame) [m].
-#: anthropomorphic: on it (the robot arm is the human arm). industrial: 0.20 m above it, so that
-#: the table-level hand positions of the paper's tasks (0.3-0.4 m below the human shoulder) stay
-#: above the robot's own table (its shoulder is only 0.31 m above its base); measured: T.1, T.3
-#: and T.4 reachable along their whole path, T.2 within 3 mm.
+#: industrial: chosen by tools/shoulder_placement.py, the offset at which every mapped path of
+#: T.1-T.4, free and around the paper's obstacles, is followed by IK within the joint limits
+#: (12 waypoints, from the ready posture and its variants, as execute() checks) with the largest
+#: closest approach to a limit (Nelder-Mead, 30 evaluations; 2026-12-16: 8/8 paths reachable,
+#: smallest margin 0.266 rad at T.4; at the former (0, 0, 0.20) T.2 missed by 2.6 mm with A4 at
+#: its limit). anthropomorphic: on the robot's shoulder (the robot arm is the human arm). The
+#: tool's best offset there, (-0.092, 0.058, 0.205), makes T.4's path reachable (on the shoulder
+#: it misses by 191 mm, A3 at its limit), but executed, T.4 then needs E1 at 100.1 % of the
+#: safety filter's speed limit (80 % of the datasheet) and is stopped by a safety hold, while
+#: on the shoulder it is refused before the arm moves: the safer of the two failures is kept.
 VIRTUAL_HUMAN_SHOULDER_OFFSETS_M: dict[str, tuple[float, float, float]] = {
-    "industrial": (0.0, 0.0, 0.20),
+    "industrial": (-0.074, 0.032, 0.241),
     "anthropomorphic": (0.0, 0.0, 0.0),
     "custom": (0.0, 0.0, 0.0),
 }
