@@ -45,6 +45,14 @@ class ExperimentOptions:
     scenes: tuple[str, ...] = ("none", "paper")
     timing: str = "lockstep"
     settle_s: float = 0.3
+    #: write the paper's figures here (Fig. 4 for T1 with obstacles and T4 free, Fig. 5-like
+    #: strips for T1 and T4 free and with obstacles), each from the first mount that completes it
+    figures_dir: Path | None = None
+
+
+#: (task, scene) -> which figures of the paper it gets
+FIGURE_CASES = {("T1", "paper"): ("fig4", "fig5"), ("T4", "none"): ("fig4", "fig5"), ("T1", "none"): ("fig5",), ("T4", "paper"): ("fig5",)}
+SNAPSHOTS = 6
 
 
 @dataclass
@@ -78,6 +86,9 @@ def run_experiment(opts: ExperimentOptions, progress: Callable[[int, int, Cell],
     inputs = load_planning_inputs(base)
     cells = [Cell(t, m, s) for m in opts.mounts for s in opts.scenes for t in opts.tasks]
     total, done = len(cells), 0
+    figures: dict[tuple[str, str], dict[str, str]] = {}
+    if opts.figures_dir is not None:
+        Path(opts.figures_dir).mkdir(parents=True, exist_ok=True)
     t0 = time.monotonic()
     for mount in opts.mounts:
         cfg = dataclasses.replace(base, robot=dataclasses.replace(base.robot, mount=MountConfig(preset=mount, **MountConfig.PRESETS[mount])))
@@ -117,6 +128,8 @@ def run_experiment(opts: ExperimentOptions, progress: Callable[[int, int, Cell],
                             c.detail += f" (no metrics: {exc})"
                         if res.motion.recorder.n:
                             c.robot_clearance_m = robot_clearance_m(robot, res.motion.recorder.arrays()["q_rad"][::10], world)
+                        if opts.figures_dir is not None and c.status == "completed" and (c.task, scene) in FIGURE_CASES and (c.task, scene) not in figures:
+                            figures[(c.task, scene)] = _paper_figures(opts.figures_dir, c, res.motion.recorder.arrays(), refs[c.task], robot, scene, inputs)
                         # the paper's figures are about whole motions: judged on completed ones only
                         c.paper_figures_met = _paper_check(c.metrics) if c.status == "completed" else {}
                     except InfeasiblePathError as exc:  # refused before moving
@@ -141,7 +154,30 @@ def run_experiment(opts: ExperimentOptions, progress: Callable[[int, int, Cell],
             "mean_ee_orientation_error_rad": float(np.mean([c.metrics["ee_orientation_error_mean_rad"] for c in executed])) if executed else None,
         },
         "paper": PAPER,
+        "figures": {f"{t}/{s}": f for (t, s), f in figures.items()},
     }
+
+
+def _paper_figures(folder: Path, c: Cell, rec: dict, refs: Any, robot: Any, scene: str, inputs: Any) -> dict[str, str]:
+    """Fig. 4 and/or the Fig. 5-like strip of one completed cell; returns {figure: path}."""
+    from hlrobot.app.paper_figures import render_fig4_png
+    from hlrobot.app.snapshot_strip import render_snapshot_strip
+
+    out: dict[str, str] = {}
+    label = f"{c.task} {c.mount} mount, obstacles '{scene}'"
+    if "fig4" in FIGURE_CASES[(c.task, scene)]:
+        out["fig4"] = str(render_fig4_png(rec, Path(folder) / f"fig4_{c.task}_{scene}.png", f"Fig. 4, {label}"))
+    if "fig5" in FIGURE_CASES[(c.task, scene)]:
+        duration = float(refs.plan.trajectory.duration_s)
+        times = np.linspace(0.0, duration, SNAPSHOTS)
+        t_rec = rec["t_s"] - rec["t_s"][0]
+        idx = np.minimum(np.searchsorted(t_rec, times), len(t_rec) - 1)
+        out["fig5"] = str(render_snapshot_strip(
+            robot, rec["q_rad"][idx], refs.retargeter.human, refs.plan.trajectory.q(times), Path(folder) / f"fig5_{c.task}_{scene}.png",
+            title=f"Fig. 5, {label}", obstacles_world=refs.obstacles_world, obstacles_human=inputs.scene(scene),
+            labels=[f"t = {t:.1f} s" for t in times],
+        ))
+    return out
 
 
 def _recover(s) -> None:

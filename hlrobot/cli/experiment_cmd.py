@@ -25,6 +25,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--obstacles", type=_csv, default=("none", "paper"), help="comma-separated scenes (default none,paper)")
     p.add_argument("--timing", choices=["lockstep", "realtime"], default="lockstep", help="emulator timing (default lockstep)")
     p.add_argument("--json", type=Path, help="write the full report as JSON")
+    p.add_argument("--figures", type=Path, metavar="DIR",
+                   help="write the paper's figures here: Fig. 4 (EE reference vs executed) for T1 with obstacles and T4 free, "
+                   "Fig. 5-like snapshot strips (MuJoCo, offscreen) for T1 and T4 free and with obstacles")
     p.add_argument("--readme", type=Path, metavar="FILE", help="rewrite the experiment table of this README (between its marker lines)")
     p.set_defaults(func=_run)
 
@@ -53,7 +56,7 @@ def _run(args: argparse.Namespace) -> int:
         except (OSError, ValueError) as exc:
             print(f"hlrobot experiment: --readme {args.readme}: {exc}", file=sys.stderr)
             return 2
-    opts = ExperimentOptions(config=args.config, tasks=args.tasks, mounts=args.mounts, scenes=args.obstacles, timing=args.timing)
+    opts = ExperimentOptions(config=args.config, tasks=args.tasks, mounts=args.mounts, scenes=args.obstacles, timing=args.timing, figures_dir=args.figures)
     n = len(opts.tasks) * len(opts.mounts) * len(opts.scenes)
     with Progress(f"experiment: {n} cells", total=n) as bar:
         report = run_experiment(opts, lambda done, total, cell: bar.update(done))
@@ -63,6 +66,8 @@ def _run(args: argparse.Namespace) -> int:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps(report, indent=2, default=float))
         print(f"report written to {args.json}")
+    for case, files in report["figures"].items():
+        print(f"figures of {case}: {', '.join(files.values())}")
     if args.readme is not None:
         args.readme.write_text(replace_readme_table(args.readme.read_text(), markdown_table(report)))
         print(f"experiment table written to {args.readme}")
