@@ -30,5 +30,6 @@ def obstacle_payload(o: ObstacleConfig) -> dict:
     return {k: (list(v) if isinstance(v, tuple) else v) for k, v in dataclasses.asdict(o).items() if v is not None}
 
 
-def plan_body(name: str, summary: dict, trajectory: Any, obstacles_world: Sequence[ObstacleConfig]) -> dict:
-    return {"name": name, "summary": summary, "samples": plan_samples(trajectory), "obstacles": [obstacle_payload(o) for o in obstacles_world]}
+def publish_plan(telemetry: Any, name: str, summary: dict, trajectory: Any, obstacles_world: Sequence[ObstacleConfig]) -> None:
+    """The plan of a motion about to run, on ``telemetry``'s ``plan`` topic (BusTelemetry.publish_plan)."""
+    telemetry.publish_plan(name, summary, plan_samples(trajectory), [obstacle_payload(o) for o in obstacles_world])

@@ -129,10 +129,9 @@ class Session:
         motion's references and ``obstacles`` (world frame) go out on ``plan`` first."""
         cfg = self.runtime.config
         if self.bus is not None:
-            from hlrobot.app.plan_topic import plan_body
+            from hlrobot.app.plan_topic import publish_plan
 
-            body = plan_body(kwargs.get("name", "motion"), plan_summary or {}, trajectory, list(obstacles))
-            self.bus.telemetry.publish("plan", "plan", body)
+            publish_plan(self.bus.telemetry, kwargs.get("name", "motion"), plan_summary or {}, trajectory, list(obstacles))
         kwargs.setdefault("extra_seeds", self.ik_seeds)
         kwargs.setdefault("ee_frame", cfg.robot.ee_frame)
         return execute(self.loop, trajectory, self.approach_controller, robot=cfg.robot, run_job=self.run_job, **kwargs)

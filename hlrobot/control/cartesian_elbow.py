@@ -116,8 +116,8 @@ class CartesianElbow(TorqueController):
         # the joint-limit task shares the EE null space with the elbow task (see joint_limit_task)
         self.joint_limit_task = None if joint_limits is None else JointLimitTask(model.limits.q_min_rad, model.limits.q_max_rad, joint_limits)
         self._tau_null = np.zeros(model.nq)
-        jl = joint_limits or JointLimitGains(zone_rad=1.0)  # the kernel reads zone 0 as off
-        self._jl_args = (float(jl.zone_rad) if joint_limits is not None else 0.0, float(jl.stiffness_nm_rad), float(jl.damping_nms_rad))
+        jl = joint_limits
+        self._jl_args = (0.0, 0.0, 0.0) if jl is None else (float(jl.zone_rad), float(jl.stiffness_nm_rad), float(jl.damping_nms_rad))  # zone 0: off
         self._q_min = np.ascontiguousarray(model.limits.q_min_rad, dtype=float)
         self._q_max = np.ascontiguousarray(model.limits.q_max_rad, dtype=float)
         self._flags = (

@@ -13,7 +13,7 @@ import pytest
 from mcap.reader import make_reader
 
 from bus_helpers import ROBOT, Collector, LoopThread, bus_config, free_port, mock_runtime, tool_session
-from hlrobot.app.plan_topic import plan_body
+from hlrobot.app.plan_topic import publish_plan
 from hlrobot.bus.codec import encode
 from hlrobot.bus.mcap_recording import McapRecordingWriter, read_mcap
 from hlrobot.bus.recording import RecordingError, read_recording
@@ -49,7 +49,7 @@ def published():
             bus.telemetry.on_event("runtime/exception", {"type": "E", "message": "m", "cycle": 3})
             traj = SimpleNamespace(t_s=np.linspace(0.0, 1.0, 1001), p_ee_m=np.zeros((1001, 3)), p_elbow_m=np.ones((1001, 3)))
             obstacles = [ObstacleConfig(kind="box", center_m=(0.5, 0.0, 0.2), size_m=(0.1, 0.2, 0.3)), ObstacleConfig(kind="sphere", center_m=(0.0, 0.4, 0.1), radius_m=0.1)]
-            bus.telemetry.publish("plan", "plan", plan_body("T1", {"status": "ok"}, traj, obstacles))  # as Session.execute sends it
+            publish_plan(bus.telemetry, "T1", {"status": "ok"}, traj, obstacles)  # as Session.execute sends it
             bus.telemetry.publish_metrics("T1", {"ee_position_error_mean_m": 0.001})
             col.wait_for(lambda k, p: k.endswith("/metrics"), 10.0)
     finally:

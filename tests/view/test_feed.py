@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from hlrobot.app.plan_topic import plan_body
+from hlrobot.app.plan_topic import publish_plan
+from hlrobot.bus.telemetry import BusTelemetry
 from hlrobot.bus.codec import encode_any
 from hlrobot.bus.topic_payloads import ee_payload, reference_payload, state_payload
 from hlrobot.config.tasks import ObstacleConfig
@@ -25,7 +26,16 @@ def _plan(n_obstacles: int = 2, elbow: bool = True) -> bytes:
     traj = SimpleNamespace(t_s=t, p_ee_m=p, p_elbow_m=p + 0.1 if elbow else None)
     obstacles = [ObstacleConfig(kind="cylinder", center_m=(0.6, 0.1, 1.0), radius_m=0.15, length_m=0.2, name="cyl"),
                  ObstacleConfig(kind="box", center_m=(0.7, -0.2, 1.1), size_m=(0.2, 0.3, 0.4), rpy_rad=(0.0, 0.0, 0.26))][:n_obstacles]
-    return encode_any("plan", plan_body("T1", {"status": "ok"}, traj, obstacles))
+    sent = []
+
+    class Capture:  # BusTelemetry's own publish_plan formats the body; its publish() is captured
+        publish_plan = BusTelemetry.publish_plan
+
+        def publish(self, topic, kind, body):
+            sent.append(encode_any(kind, body))
+
+    publish_plan(Capture(), "T1", {"status": "ok"}, traj, obstacles)
+    return sent[0]
 
 
 def test_what_the_runtime_publishes_is_drawn():
