@@ -109,7 +109,9 @@ class LiveScene:
                     self._line("/executed/ee", trail, COLORS["executed_ee"], PATH_THICKNESS_M)
                 else:
                     self.server.scene.remove_by_name("/executed/ee")
-        self._status.content = _status_text(s)
+        text = _status_text(s)
+        if text != self._status.content:  # a GUI update only when something changed
+            self._status.content = text
 
     @staticmethod
     def _marker(handle, p: np.ndarray | None) -> None:
