@@ -67,9 +67,3 @@ class RobotShapes:
     def placements(self, q_rad: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
         """(position [m], orientation quaternion wxyz) of each capsule at ``q_rad``, world frame."""
         return [(T[:3, 3].copy(), quat_wxyz_from_matrix(T[:3, :3])) for T in self.poses(q_rad)]
-
-    def frame_positions(self, q_rad: np.ndarray, frames: tuple[str, ...] = ("shoulder", "elbow", "wrist", "flange")) -> dict[str, np.ndarray]:
-        """World positions [m] of the named frames at ``q_rad`` (those the model has)."""
-        m = self.model
-        m.compute_frames(np.asarray(q_rad, dtype=float))
-        return {f: m.position(f).copy() for f in frames if m.has_frame(f)}

@@ -42,5 +42,5 @@ def test_the_flange_capsule_ends_at_the_flange():
     shapes = RobotShapes(model)
     q = np.array([0.3, 0.7, 0.2, -1.0, 0.1, 0.5, 0.0])
     ends = [T[:3, 3] + 0.5 * c.length_m * T[:3, 2] for c, T in zip(shapes.capsules, shapes.poses(q))]
-    flange = shapes.frame_positions(q)["flange"]
+    flange = model.fk(q, "flange")[:3, 3]
     assert min(np.linalg.norm(e - flange) for e in ends) < 0.02  # the last link reaches the flange
