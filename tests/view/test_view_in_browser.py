@@ -1,4 +1,5 @@
-"""``hlrobot view`` in a real browser: headless Chromium (Debian's package; .ci/run installs it)
+"""``hlrobot view`` in a real browser: headless Chromium (Debian's package; .ci/run installs it,
+driven over the DevTools protocol: tests/view/browser_page.py)
 opens the page while `serve` runs T1 around the paper's obstacles on the emulator, and the
 screenshot shows the robot, both obstacles, the elbow reference and the executed path, each in
 its documented colour (hlrobot.view.scene.COLORS)."""
@@ -20,7 +21,9 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "app"))
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bus"))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 
+from browser_page import BrowserPage  # noqa: E402
 from bus_helpers import Collector  # noqa: E402
 from serve_helpers import running_serve  # noqa: E402
 
@@ -79,6 +82,11 @@ def _hue_counts(png: Path) -> dict[str, int]:
     return out
 
 
+def _shows_everything(counts: dict[str, int]) -> bool:
+    return bool(counts) and counts["robot"] > 2000 and counts["cylinder"] > 1000 and counts["box"] > 1000 \
+        and counts["executed_ee"] > 150 and counts["elbow_reference"] > 30
+
+
 def test_the_view_shows_robot_references_path_and_obstacles_in_a_browser(tmp_path):
     browser = _browser()
     with running_serve(max_goals=1) as run:
@@ -96,13 +104,14 @@ def test_the_view_shows_robot_references_path_and_obstacles_in_a_browser(tmp_pat
             done = results.wait_for(lambda k, b: "request" in b, timeout_s=240.0)[1]
             assert done["ok"], done
             assert "2 obstacles" in lines.wait_for("plan 'T1'", 10.0)
-            time.sleep(1.0)  # the last redraw of the finished motion
-            shot = tmp_path / "view.png"
-            subprocess.run(
-                [browser, "--headless=new", "--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--window-size=1000,700",
-                 "--virtual-time-budget=8000", f"--screenshot={shot}", url],
-                check=True, timeout=180, capture_output=True,
-            )
+            # pictures in real time until the page shows every role (a page replays the scene
+            # over its WebSocket first; on a busy machine that takes a while), at most 90 s
+            shot, counts, pictures = tmp_path / "view.png", {}, 0
+            with BrowserPage(browser, url, tmp_path / "chromium-profile") as page:
+                deadline = time.monotonic() + 90.0
+                while not _shows_everything(counts) and time.monotonic() < deadline:
+                    time.sleep(1.0)
+                    counts, pictures = _hue_counts(page.screenshot(shot)), pictures + 1
             view.send_signal(signal.SIGINT)
             summary = lines.wait_for("samples drawn", 30.0)
             assert view.wait(30) == 0
@@ -110,8 +119,7 @@ def test_the_view_shows_robot_references_path_and_obstacles_in_a_browser(tmp_pat
             if view.poll() is None:
                 view.kill()
     assert summary.endswith(", 0 dropped"), summary
-    counts = _hue_counts(shot)
-    print(f"screenshot {shot}: pixels by role {counts}")
+    print(f"screenshot {shot} (picture {pictures}): pixels by role {counts}")
     assert counts["robot"] > 2000, counts  # the links (the 'software WebGL' notice's stripe is ~750 px of orange)
     assert counts["cylinder"] > 1000 and counts["box"] > 1000, counts
     assert counts["executed_ee"] > 150 and counts["elbow_reference"] > 30, counts
