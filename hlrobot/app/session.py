@@ -198,6 +198,8 @@ def robot_session(
             overrides = {"remote_port": port, **({"cpu_affinity": settings.cpus} if pin_sim else {}), **(sim_overrides or {})}
             sim = start_sim_process(cfg.driver.simulator, mount=cfg.robot.mount, overrides=overrides)
             session.sim = sim
+            if session.placement is not None:
+                session.placement.add_own(sim.proc.pid)
         # after the bus's threads and the emulator started (they keep their own CPUs), before activation
         setup.__enter__()
         session.info["process_setup"] = setup.applied

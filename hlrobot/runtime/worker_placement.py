@@ -12,6 +12,12 @@ the start-posture job x2.3 of its standalone time; on the other CPUs: 0 of 3, 0.
 
 ``auto`` decides per job from how busy the other CPUs were since the previous decision
 (``/proc/stat``): more than :data:`BUSY_FRACTION` of their time busy with others' work -> beside the loop.
+"Others' work" leaves out this session's own processes (the worker, the emulator: :meth:`add_own`):
+the emulator's start-up (imports, the model's compilation) ran on the other CPUs before it pinned
+itself, and once counted as a neighbour's load it placed the first IK job beside the loop on an
+idle machine (traced: that job's 1-2 s on the loop's CPU delayed the emulator's wake-ups by a
+4 ms scheduler tick, 97 times over 1 ms in one 30 s run, and tripped late_cycles). A window
+shorter than :data:`MIN_WINDOW_S` keeps the previous decision (jiffies are 10 ms).
 """
 
 from __future__ import annotations
@@ -23,7 +29,10 @@ from pathlib import Path
 #: last look) -> the loop's CPU. Low: while the worker ran there too, a CPU-bound neighbour got
 #: only part of the time (dev VM: 0.45-0.5 during the start-up job); idle noise is < 0.1
 BUSY_FRACTION = 0.25
+#: the shortest window [s of one CPU's time] a decision is made from
+MIN_WINDOW_S = 0.2
 _STAT = Path("/proc/stat")
+_HZ = os.sysconf("SC_CLK_TCK") if hasattr(os, "sysconf") else 100  # /proc/stat's jiffies per second
 
 
 def cpu_times(cpus: tuple[int, ...]) -> tuple[int, int] | None:
@@ -67,6 +76,7 @@ class WorkerPlacement:
         self.mode = mode
         self.loop_cpus, self.other_cpus = loop_cpus, other_cpus
         self.worker_pid = worker_pid
+        self.own_pids: list[int] = []  # this session's other processes (their time is not a neighbour's)
         self.current = "others"
         self.counts = {"others": 0, "loop": 0}
         self.last_busy: float | None = None
@@ -76,11 +86,18 @@ class WorkerPlacement:
     def active(self) -> bool:
         return bool(self.loop_cpus) and bool(self.other_cpus) and self.worker_pid is not None
 
-    def _sample(self) -> tuple[int, int, int] | None:
+    def add_own(self, pid: int) -> None:
+        """A process of this session (the emulator): its CPU time is never counted as a neighbour's.
+        Its time on the loop's CPU is subtracted too, which errs towards ``others``."""
+        self.own_pids.append(pid)
+        self._last = self._sample()  # a fresh window: what ran before is not comparable
+
+    def _sample(self) -> tuple[int, int, int, int] | None:
         if not (self.other_cpus and self.worker_pid is not None):
             return None
         t, w = cpu_times(self.other_cpus), process_jiffies(self.worker_pid)
-        return None if t is None or w is None else (t[0], t[1], w)
+        own = sum(process_jiffies(p) or 0 for p in self.own_pids)
+        return None if t is None or w is None else (t[0], t[1], w, own)
 
     def choose(self) -> str:
         """Where the next job runs (and pin the worker there)."""
@@ -92,12 +109,14 @@ class WorkerPlacement:
         else:
             now = self._sample()
             last = self._last
-            if now is not None and last is not None and now[1] > last[1]:
-                own = now[2] - last[2] if self.current == "others" else 0  # the worker's own share of that time
+            if now is not None and last is not None and now[1] - last[1] >= MIN_WINDOW_S * _HZ:
+                own = (now[2] - last[2] if self.current == "others" else 0) + max(0, now[3] - last[3])  # ours, not a neighbour's
                 busy = max(0, now[0] - last[0] - own) / (now[1] - last[1])
                 self.last_busy = busy
                 where = "loop" if busy > BUSY_FRACTION else "others"
-            self._last = now
+                self._last = now
+            elif now is None or last is None:
+                self._last = now
         self._apply(where)
         self.counts[where] += 1
         return where
