@@ -114,20 +114,24 @@ def execute(
     Ts = np.tile(np.eye(4), (len(idx), 1, 1))
     Ts[:, :3, :3], Ts[:, :3, 3] = trajectory.R_ee[idx], trajectory.p_ee_m[idx]
     elbows = trajectory.p_elbow_m[idx] if elbow0 is not None else None
-    ik, path = (run_job or run_in_process)(
-        "hlrobot.app.jobs:start_posture", robot, Ts, q_now, p_world_elbow=elbows, elbow0=elbow0, ee_frame=ee_frame,
-        extra_seeds=extra_seeds, choose_branch=choose_branch,
+    # the IK, the motion's player and the approach's are built as a job (the session's worker
+    # process) while the loop keeps answering the robot: between two cycles they cost 2-3 ms
+    ik, path, motion_tables, approach_player = (run_job or run_in_process)(
+        "hlrobot.app.jobs:prepare_motion", robot, trajectory, Ts, q_now, p_world_elbow=elbows, elbow0=elbow0, ee_frame=ee_frame,
+        extra_seeds=extra_seeds, choose_branch=choose_branch, dt_s=cycle_s, approach_tolerance_rad=approach_tolerance_rad,
     )
-    motion_player = ReferencePlayer(trajectory) if ik.success else None
-    if motion_player is None:
+    if motion_tables is None:
         raise ExecutionError(f"{name}: the start pose of the trajectory is not reachable: {ik.message}")
     if path is not None and (path.max_position_error_m > max_path_error_m or path.max_orientation_error_rad > max_path_error_rad):
         raise _infeasible(name, path, model, path_waypoints)
-    # the approach starts where the arm is now (it may have settled while the IK ran)
+    motion_player = ReferencePlayer(trajectory, motion_tables)
+    # the approach starts where the arm is now: the job's (from q_now) unless the arm moved on
+    # meanwhile (it holds while the job runs), then built here
     q_here = loop.state.q_rad.copy()
-    approach_player = None
-    if np.abs(ik.q_rad - q_here).max() > approach_tolerance_rad:
-        approach_player = ReferencePlayer(joint_approach(q_here, ik.q_rad, model.limits.qd_max_rad_s, dt_s=cycle_s))
+    if np.abs(q_here - q_now).max() > approach_tolerance_rad:
+        approach_player = None
+        if np.abs(ik.q_rad - q_here).max() > approach_tolerance_rad:
+            approach_player = ReferencePlayer(joint_approach(q_here, ik.q_rad, model.limits.qd_max_rad_s, dt_s=cycle_s))
     main_controller = loop.controller
     approach = None
     if approach_player is not None:

@@ -61,6 +61,32 @@ def start_posture(
     return ik, path
 
 
+def prepare_motion(
+    robot: RobotConfig, trajectory: Any, T_world_ee: np.ndarray, q_now: np.ndarray, *, p_world_elbow: np.ndarray | None,
+    elbow0: np.ndarray | None, ee_frame: str, extra_seeds: list[np.ndarray] | None, choose_branch: bool, dt_s: float,
+    approach_tolerance_rad: float,
+):
+    """Everything :func:`hlrobot.app.execute.execute` needs before the arm moves, built here rather
+    than between two cycles of the loop (the motion's player alone took 1.2-1.6 ms there, the
+    approach another 0.5-1 ms: two to three unanswered measurements per motion in realtime):
+    the start posture (:func:`start_posture`), the motion's player tables (the trajectory itself is
+    not sent back: the caller has it), and the approach's player from ``q_now`` (None when the arm
+    is within ``approach_tolerance_rad`` of the start).
+    Returns ``(IkResult, PathIkResult | None, PlayerTables | None, ReferencePlayer | None)``;
+    tables and player are None when the IK failed."""
+    from hlrobot.app.execute import joint_approach
+    from hlrobot.control.reference_player import ReferencePlayer
+
+    ik, path = start_posture(robot, T_world_ee, q_now, p_world_elbow=p_world_elbow, elbow0=elbow0, ee_frame=ee_frame,
+                             extra_seeds=extra_seeds, choose_branch=choose_branch)
+    if not ik.success:
+        return ik, path, None, None
+    approach = None
+    if np.abs(ik.q_rad - q_now).max() > approach_tolerance_rad:
+        approach = ReferencePlayer(joint_approach(q_now, ik.q_rad, robot_model(robot).limits.qd_max_rad_s, dt_s=dt_s))
+    return ik, path, ReferencePlayer.tables(trajectory), approach
+
+
 def standard_motion(robot: RobotConfig, q_rad: np.ndarray, reverse: bool, ee_frame: str):
     """The built-in test motion from posture ``q_rad`` (see :mod:`hlrobot.app.standard_motion`)."""
     from hlrobot.app.standard_motion import standard_motion as build

@@ -15,6 +15,8 @@ calls (~45 us a cycle).
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from hlrobot.control.reference import Reference
@@ -22,29 +24,50 @@ from hlrobot.control.trajectory import JointSamples, TaskTrajectory
 from hlrobot.geometry.so3 import exp_so3, log_so3_batch
 
 
+@dataclass(frozen=True)
+class PlayerTables:
+    """What a player precomputes from its trajectory (:meth:`ReferencePlayer.tables`): built where
+    the time is (a worker process) and handed to the player in the loop's process."""
+
+    dlog: np.ndarray  # (N-1, 3) relative rotations between consecutive samples (task trajectories)
+    rows: np.ndarray  # (N, W) sample k: every linearly interpolated quantity side by side
+    steps: np.ndarray  # (N-1, W) row k+1 minus row k
+    widths: tuple[int, ...]  # the quantities' widths within a row
+
+
 class ReferencePlayer:
-    def __init__(self, trajectory: TaskTrajectory | JointSamples) -> None:
+    def __init__(self, trajectory: TaskTrajectory | JointSamples, tables: PlayerTables | None = None) -> None:
+        """``tables``: :meth:`tables` of this trajectory, computed elsewhere (else here: ~0.6 ms
+        for 2 000 samples warm, 1.5 ms cold, too long between two cycles of the loop)."""
         self.trajectory = trajectory
         self._t = trajectory.t_s - trajectory.t_s[0]
         self._t_list = self._t.tolist()  # the cursor compares Python floats (numpy scalar reads cost ~0.1 us each)
         self._t_start = 0.0
         self._k = 0
         self._is_task = isinstance(trajectory, TaskTrajectory)
+        tb = tables if tables is not None else self.tables(trajectory)
+        if tb.rows.shape[0] != len(self._t):
+            raise ValueError(f"player tables for {tb.rows.shape[0]} samples, the trajectory has {len(self._t)}")
+        self._dlog, self._rows, self._steps = tb.dlog, tb.rows, tb.steps
+        self._row = np.zeros(self._rows.shape[1])
+        self._w = np.zeros(3)
+        bounds = np.cumsum((0,) + tb.widths)
+        self._slices = [slice(int(a), int(b)) for a, b in zip(bounds[:-1], bounds[1:])]
+
+    @staticmethod
+    def tables(trajectory: TaskTrajectory | JointSamples) -> PlayerTables:
         tr = trajectory
-        if self._is_task:
+        if isinstance(tr, TaskTrajectory):
             # relative rotations between consecutive samples, precomputed once (vectorized: a per-sample
             # loop took ~12 ms for 3 s of references, between two cycles of the loop that builds it)
             R = tr.R_ee
-            self._dlog = log_so3_batch(np.einsum("kji,kjl->kil", R[:-1], R[1:])) if len(R) > 1 else np.zeros((0, 3))
+            dlog = log_so3_batch(np.einsum("kji,kjl->kil", R[:-1], R[1:])) if len(R) > 1 else np.zeros((0, 3))
             parts = [tr.p_ee_m, tr.v_ee, tr.a_ee] + ([tr.p_elbow_m, tr.v_elbow, tr.a_elbow] if tr.has_elbow else [])
         else:
+            dlog = np.zeros((0, 3))
             parts = [tr.q_rad, tr.qd_rad_s, tr.qdd_rad_s2]
-        self._rows = np.hstack(parts)  # sample k: every linearly interpolated quantity
-        self._steps = np.diff(self._rows, axis=0)  # row k: sample k+1 minus sample k
-        self._row = np.zeros(self._rows.shape[1])
-        self._w = np.zeros(3)
-        bounds = np.cumsum([0] + [a.shape[1] for a in parts])
-        self._slices = [slice(int(a), int(b)) for a, b in zip(bounds[:-1], bounds[1:])]
+        rows = np.hstack(parts)
+        return PlayerTables(dlog, rows, np.diff(rows, axis=0), tuple(int(a.shape[1]) for a in parts))
 
     @property
     def duration_s(self) -> float:

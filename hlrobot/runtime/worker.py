@@ -1,7 +1,7 @@
 """Heavy work (IK, planning, trajectory building) in a process of its own, beside the loop.
 
     worker = Worker.start(cpus=(0,))
-    job = worker.submit("hlrobot.app.jobs:start_posture", robot_cfg, ...)
+    job = worker.submit("hlrobot.app.jobs:prepare_motion", robot_cfg, ...)
     result = loop.run_until(job)      # the loop answers the robot until the job is done
     worker.close()
 
@@ -36,6 +36,8 @@ from typing import Any
 
 _LEN = struct.Struct("<Q")
 _PIPE_BYTES = 1 << 20  # ask for 1 MiB pipes (Linux; unprivileged up to /proc/sys/fs/pipe-max-size)
+#: at most this much of an answer is read per poll (~30 us of copying; a 1 MB answer takes 4 cycles)
+PUMP_BYTES = 1 << 18
 _PR_SET_PDEATHSIG = 1
 
 
@@ -72,8 +74,10 @@ class Job:
         self.name = name
         self.t_submit = time.monotonic()
         self.t_done: float | None = None
-        self._buf = bytearray()
+        self._buf = bytearray()  # the length prefix
         self._need: int | None = None
+        self._frame = memoryview(b"")  # the answer, preallocated once its length is known
+        self._got = 0
         self._outcome: tuple | None = None
 
     def done(self) -> bool:
@@ -83,10 +87,17 @@ class Job:
         return self._outcome is not None
 
     def _pump(self) -> None:
+        """Read what has arrived, at most :data:`PUMP_BYTES` per call: the loop polls between two
+        cycles, and a large answer (a trajectory, ~1 MB) read at once cost it a cycle or two."""
         raw, chunk = self.worker._raw, self.worker._chunk
-        while self._outcome is None:
+        budget = PUMP_BYTES
+        while self._outcome is None and budget > 0:
+            if self._need is None:
+                view = chunk[: _LEN.size - len(self._buf)]  # the length prefix first
+            else:
+                view = self._frame[self._got : min(self._need, self._got + budget)]  # straight into the frame: no appends, no copies
             try:
-                n = raw.readinto(chunk)  # into a preallocated buffer: no allocation when nothing came
+                n = raw.readinto(view)  # into preallocated memory: no allocation when nothing came
             except OSError as exc:
                 self._fail(f"reading from the worker failed: {exc}")
                 return
@@ -95,22 +106,26 @@ class Job:
             if n == 0:
                 self._fail("the worker process exited")
                 return
-            self._buf += chunk[:n]
-            self._take_frame()
+            budget -= n
+            if self._need is None:
+                self._buf += chunk[:n]
+                if len(self._buf) == _LEN.size:
+                    self._need = _LEN.unpack_from(self._buf, 0)[0]
+                    self._frame = memoryview(bytearray(self._need))
+                    self._got = 0
+            else:
+                self._got += n
+            if self._need is not None and self._got == self._need:
+                self._take_frame()
 
     def _take_frame(self) -> None:
-        if self._need is None and len(self._buf) >= _LEN.size:
-            self._need = _LEN.unpack_from(self._buf, 0)[0]
-        if self._need is not None and len(self._buf) >= _LEN.size + self._need:
-            payload = memoryview(self._buf)[_LEN.size : _LEN.size + self._need]
-            try:
-                self._outcome = pickle.loads(payload)
-            except Exception as exc:  # noqa: BLE001 - anything the worker sent that does not load
-                self._outcome = ("error", WorkerError(f"job {self.name}: cannot read the worker's answer: {exc}"), "")
-            finally:
-                payload.release()
-            self.t_done = time.monotonic()
-            self.worker._job = None
+        try:
+            self._outcome = pickle.loads(self._frame)
+        except Exception as exc:  # noqa: BLE001 - anything the worker sent that does not load
+            self._outcome = ("error", WorkerError(f"job {self.name}: cannot read the worker's answer: {exc}"), "")
+        self._frame = memoryview(b"")
+        self.t_done = time.monotonic()
+        self.worker._job = None
 
     def _fail(self, why: str) -> None:
         try:  # EOF comes a moment before the exit status: wait briefly so the message can name it

@@ -36,7 +36,7 @@ def test_bench_loop_writes_a_report_whether_or_not_the_host_holds_the_rate(tmp_p
         assert rep["motions"] >= 1 and rep["runtime_timing_us"]["cycles"] > 0
         # each job the loop waited for is timed again alone: the slowdown is what the loop cost it
         jobs = rep["worker_jobs"]
-        assert {"standard_motion", "start_posture"} <= set(jobs)
+        assert {"standard_motion", "prepare_motion"} <= set(jobs)
         assert all(j["standalone_s"] > 0 and j["in_loop_max_s"] > 0 for j in jobs.values())
     else:
         assert "quality" in rep["activation_error"] and rep["motions"] == 0

@@ -92,3 +92,23 @@ def test_a_joint_player_clears_the_cartesian_flags_left_by_a_task_player():
     for t in (0.5, 2.0):  # inside and past the end
         joint.sample(t, ref)
         assert ref.has_joint and not ref.has_cartesian and not ref.has_elbow
+
+
+def test_tables_built_elsewhere_play_the_same_references_and_must_match_the_trajectory():
+    # execute() builds the tables in the worker process and the player in the loop's
+    import pickle
+
+    traj = _traj()
+    here = ReferencePlayer(traj)
+    there = ReferencePlayer(traj, pickle.loads(pickle.dumps(ReferencePlayer.tables(traj))))
+    a, b = Reference(), Reference()
+    here.start(1.0)
+    there.start(1.0)
+    for t in np.linspace(0.9, 1.0 + here.duration_s + 0.1, 157):
+        here.sample(t, a)
+        there.sample(t, b)
+        assert np.array_equal(a.p_ee_m, b.p_ee_m) and np.array_equal(a.R_ee, b.R_ee) and np.array_equal(a.v_ee, b.v_ee)
+        assert a.done == b.done
+    other = minimum_jerk_task_trajectory(np.eye(4), [0.1, 0.0, 0.0], [0.0, 0.0, 0.0], 0.5, dt_s=0.01)
+    with pytest.raises(ValueError, match="player tables for"):
+        ReferencePlayer(traj, ReferencePlayer.tables(other))

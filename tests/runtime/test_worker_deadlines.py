@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import select
 import types
 
 import pytest
@@ -65,3 +66,19 @@ def test_a_job_within_its_deadline_returns_its_result(loop, worker):
     job = worker.submit("math:hypot", 3.0, 4.0)
     assert loop.run_until(job, timeout_s=30.0) == pytest.approx(5.0)
     assert not loop.watchdog.tripped
+
+
+def test_a_large_answer_arrives_whole_over_several_polls(worker):
+    # a trajectory-sized answer is read PUMP_BYTES per poll (the loop polls between two cycles)
+    from hlrobot.runtime.worker import PUMP_BYTES
+
+    n = 3 * PUMP_BYTES // 8 + 1001  # float64s: a bit over three polls' worth
+    job = worker.submit("numpy:arange", n, dtype="float64")
+    polls = 0
+    while not job.done():
+        polls += 1
+        select.select((worker.result_fd,), (), (), 5.0)
+    got = job.result()
+    assert got.shape == (n,) and got[0] == 0.0 and got[-1] == n - 1  # intact, in order
+    assert polls >= 3  # never all at once
+    assert worker.call("numpy:zeros", 3).tolist() == [0.0, 0.0, 0.0]  # the next answer is framed correctly
