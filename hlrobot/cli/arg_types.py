@@ -21,6 +21,10 @@ def non_negative_int(text: str) -> int:
     return _number(int, text, lambda v: v >= 0, "an integer >= 0")
 
 
+def positive_int(text: str) -> int:
+    return _number(int, text, lambda v: v >= 1, "an integer >= 1")
+
+
 def non_negative_float(text: str) -> float:
     return _number(float, text, lambda v: v >= 0.0, "a number >= 0")
 

@@ -16,6 +16,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable
 
+from hlrobot.cli.arg_types import positive_int
+
 
 @dataclass(frozen=True)
 class Benchmark:
@@ -32,12 +34,21 @@ def _plan_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--repeats", type=int, default=3, help="runs per planner and task; the median is reported (default 3)")
     p.add_argument("--baseline-coefficients", type=int, default=10, help="B-spline coefficients per joint of the baseline (default 10)")
     p.add_argument("--always-optimize", action="store_true", help="optimize even where the free motion is clear (the paper's Alg. 1; planner.free_if_clear: false)")
+    p.add_argument("--random", type=positive_int, default=None, metavar="N",
+                   help="instead of --scene: N random scenes of 1-3 obstacles (spheres, cylinders, boxes) across the free paths of the tasks, "
+                        "each planned once by Alg. 1 and the baseline (hlrobot/planning/random_scenes.py)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the random scenes (default 0; the same seed gives the same scenes)")
 
 
 def _plan_run(args: argparse.Namespace) -> tuple[dict[str, Any], str]:
     from hlrobot.planning.bench import format_plan_benchmark, run_plan_benchmark
 
     tasks = [t.strip() for t in args.tasks.split(",") if t.strip()] if args.tasks else None
+    if args.random is not None:
+        from hlrobot.planning.bench import format_random_plan_benchmark, run_random_plan_benchmark
+
+        report = run_random_plan_benchmark(args.config, args.random, args.seed, tasks, args.baseline_coefficients)
+        return report, format_random_plan_benchmark(report)
     report = run_plan_benchmark(args.config, tasks, args.scene, args.repeats, args.baseline_coefficients, free_if_clear=False if args.always_optimize else None)
     return report, format_plan_benchmark(report)
 

@@ -153,3 +153,93 @@ def format_plan_benchmark(report: dict[str, Any]) -> str:
 
 def _num(v: float | None, digits: int = 4) -> str:
     return "-" if v is None or not np.isfinite(v) else f"{v:.{digits}f}"
+
+
+# ---- random scenes (--random N --seed S) ---------------------------------------------------------
+def run_random_plan_benchmark(
+    config: Path | str | PlanningInputs = "configs/sim.yaml",
+    n: int = 100,
+    seed: int = 0,
+    tasks: Sequence[str] | None = None,
+    baseline_coefficients: int = DEFAULT_COEFFICIENTS,
+    progress: Callable[[str], None] | None = None,
+) -> dict[str, Any]:
+    """Alg. 1 and the baseline on ``n`` random scenes (:mod:`hlrobot.planning.random_scenes`, seeded
+    by ``seed``), each planner once per scene. Per planner: success rate (status ok), median and
+    p95 wall time over all scenes, share of single-peaked hand speeds among the successes (peaks
+    of prominence >= 5 % of the peak speed, :func:`hlrobot.planning.metrics.speed_peaks`), their
+    median dimensionless jerk, and the smallest arm-obstacle distance of any success on the 1 kHz
+    check grid (``min_clearance_dense_m``: the plan resampled at the control rate)."""
+    from hlrobot.planning.random_scenes import draw_scenes
+
+    if not isinstance(seed, int) or isinstance(seed, bool):
+        raise ValueError(f"seed {seed!r} not allowed; allowed: an integer")
+    inputs = config if isinstance(config, PlanningInputs) else load_planning_inputs(config)
+    scenes = draw_scenes(inputs, n, np.random.default_rng(seed), tasks)
+    cfg = inputs.planner
+    rows = []
+    for sc in scenes:
+        if progress:
+            progress(f"scene {sc.index + 1}/{len(scenes)}")
+        task = inputs.task(sc.task)
+        a1_t, a1 = _timed(lambda: plan_task(task, sc.obstacles, inputs.basis, inputs.human_model, cfg), 1)
+        bl_t, bl = _timed(lambda: plan_spline_baseline(task, sc.obstacles, inputs.human_model, cfg, None, baseline_coefficients), 1)
+        rows.append({
+            "scene": sc.index, "task": sc.task, "obstacles": [o.kind for o in sc.obstacles],
+            "alg1": _random_row(a1, a1_t, inputs), "baseline": _random_row(bl, bl_t, inputs),
+        })
+    return {
+        "benchmark": "plan_random",
+        "seed": seed,
+        "scenes": len(scenes),
+        "clearance_margin_m": cfg.clearance_margin_m,
+        "boundary": cfg.boundary,
+        "free_if_clear": cfg.free_if_clear,
+        "baseline": f"free quintic joint B-spline, {baseline_coefficients} coefficients per joint, same cost, constraints and solver",
+        "summary": {who: _random_summary([r[who] for r in rows]) for who in ("alg1", "baseline")},
+        "rows": rows,
+        "machine": {"platform": platform.platform(), "python": platform.python_version(), "cpus": os.cpu_count()},
+    }
+
+
+def _random_row(res: PlanResult, t: float, inputs: PlanningInputs) -> dict[str, Any]:
+    m = _hand_metrics(res.trajectory, inputs) if res.status == "ok" else {"hand_dimensionless_jerk": None, "hand_speed_peaks": None}
+    return {"time_s": t, "status": res.status, "min_clearance_dense_m": res.min_clearance_m, "components": res.n_components,
+            "hand_dimensionless_jerk": m["hand_dimensionless_jerk"], "hand_speed_peaks": m["hand_speed_peaks"]}
+
+
+def _random_summary(rows: list[dict[str, Any]]) -> dict[str, Any]:
+    times = np.array([r["time_s"] for r in rows])
+    ok = [r for r in rows if r["status"] == "ok"]
+    clear = [r["min_clearance_dense_m"] for r in ok if r["min_clearance_dense_m"] is not None]
+    dj = [r["hand_dimensionless_jerk"] for r in ok if r["hand_dimensionless_jerk"] is not None]
+    return {
+        "success_rate": len(ok) / len(rows) if rows else None,
+        "time_median_s": float(np.median(times)) if rows else None,
+        "time_p95_s": float(np.percentile(times, 95)) if rows else None,
+        "single_peaked_share": sum(r["hand_speed_peaks"] == 1 for r in ok) / len(ok) if ok else None,
+        "dimensionless_jerk_median": float(np.median(dj)) if dj else None,
+        "min_clearance_dense_m": min(clear) if clear else None,
+    }
+
+
+def format_random_plan_benchmark(report: dict[str, Any]) -> str:
+    """A few lines of :func:`run_random_plan_benchmark`'s result."""
+    lines = [
+        f"plan benchmark: {report['scenes']} random scenes (seed {report['seed']}), boundary {report['boundary']}, "
+        f"margin {report['clearance_margin_m']:.3f} m",
+        f"{'planner':9} {'success':>8} {'median[ms]':>10} {'p95[ms]':>8} {'1 peak':>7} {'DJ med':>7} {'min clear[m]':>12}",
+    ]
+    for who, label in (("alg1", "Alg. 1"), ("baseline", "baseline")):
+        s = report["summary"][who]
+        lines.append(
+            f"{label:9} {_pct(s['success_rate']):>8} {s['time_median_s'] * 1e3:10.1f} {s['time_p95_s'] * 1e3:8.1f} {_pct(s['single_peaked_share']):>7} "
+            f"{_num(s['dimensionless_jerk_median'], 0):>7} {_num(s['min_clearance_dense_m']):>12}"
+        )
+    lines.append(f"baseline: {report['baseline']}; 1 peak: share of successful plans with a single-peaked hand speed (prominence 5 %); "
+                 "min clear: smallest arm-obstacle distance of any successful plan on the 1 kHz grid")
+    return "\n".join(lines)
+
+
+def _pct(v: float | None) -> str:
+    return "-" if v is None else f"{100 * v:.0f} %"

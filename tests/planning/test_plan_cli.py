@@ -96,3 +96,24 @@ def test_plan_writes_robot_references(config, tmp_path, capsys):
     traj = TaskTrajectory.load(out)
     assert traj.t_s.shape == (1501,) and traj.meta["task"] == "R1"
     np.testing.assert_allclose(traj.v_ee[[0, -1]], 0.0, atol=1e-9)  # the plan starts and ends at rest
+
+
+def test_bench_plan_random_scenes_report_both_planners_and_repeat_with_the_seed(config, capsys, tmp_path):
+    out = tmp_path / "random.json"
+    assert main(["bench", "plan", "--config", str(config), "--random", "3", "--seed", "7", "--json", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "3 random scenes (seed 7)" in text and "Alg. 1" in text and "baseline" in text
+    rep = json.loads(out.read_text())
+    assert rep["benchmark"] == "plan_random" and rep["scenes"] == len(rep["rows"]) == 3
+    for who in ("alg1", "baseline"):
+        s = rep["summary"][who]
+        ok = [r[who] for r in rep["rows"] if r[who]["status"] == "ok"]
+        assert s["success_rate"] == pytest.approx(len(ok) / 3)
+        assert s["time_median_s"] == pytest.approx(float(np.median([r[who]["time_s"] for r in rep["rows"]])))
+        # every successful plan keeps the margin on the 1 kHz grid, and the summary is their minimum
+        assert all(r["min_clearance_dense_m"] >= rep["clearance_margin_m"] for r in ok)
+        if ok:
+            assert s["min_clearance_dense_m"] == pytest.approx(min(r["min_clearance_dense_m"] for r in ok))
+    with pytest.raises(SystemExit) as exc:
+        main(["bench", "plan", "--config", str(config), "--random", "0"])
+    assert exc.value.code == 2 and "allowed: an integer >= 1" in capsys.readouterr().err
