@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from drivers.fri.codec import COMMAND_SIZE, MEASUREMENT_RX_CAPACITY, CommandView, MeasurementView, unpack_measurement
+from drivers.fri.codec import COMMAND_SIZE, MEASUREMENT_RX_CAPACITY, SC_MSR_SAMPLE_TIME, CommandView, MeasurementView, unpack_measurement
 from drivers.fri.constants import MEASUREMENT_SIZE, STRATEGY_CMD_FLAGS, ControlStrategy, RejectReason
 from drivers.fri.mailbox import MailboxRequest, make_mailbox
 from drivers.fri.mapping import MeasurementDecoder, encode_command
@@ -70,7 +70,7 @@ def run_codec_benchmark(n_cycles: int = 20000, warmup: int = 1000) -> dict[str, 
         if reason is not RejectReason.NONE:
             raise RuntimeError("benchmark measurement is invalid")
         decoder.decode(msr, scalars, state)
-        state.qd_rad_s[:] = velocity.update(state.q_rad, scalars[3])
+        state.qd_rad_s[:] = velocity.update(state.q_rad, scalars[SC_MSR_SAMPLE_TIME])
         t1 = clock()
         encode_command(cmd, strategy, tx)
         tx.floats_finite()

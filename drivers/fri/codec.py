@@ -152,6 +152,9 @@ _U16 = struct.Struct("<H")
 #: intf.timestamp .. robot.warning in one call (offset 140): the scalars a decoder needs.
 INTF_ROBOT_SCALARS = struct.Struct("<f2H3f4fI4H")
 INTF_ROBOT_SCALARS_OFFSET = 140
+#: the fields' positions in that tuple, by name (the spec's krl.intf / robot status fields)
+(SC_TIMESTAMP, SC_STATE, SC_QUALITY, SC_MSR_SAMPLE_TIME, SC_CMD_SAMPLE_TIME, SC_SAFETY_LIMITS, SC_ANSWER_RATE, SC_LATENCY, SC_JITTER,
+ SC_MISS_RATE, SC_MISS_COUNTER, SC_POWER, SC_CONTROL, SC_ERROR, SC_WARNING) = range(15)
 
 _MAX_STATE = max(FriState)
 _MAX_QUALITY = max(FriQuality)
@@ -373,7 +376,7 @@ def unpack_measurement(view: MeasurementView, nbytes: int) -> tuple[RejectReason
     if f[2] != MEASUREMENT_SIZE:
         return RejectReason.WRONG_PACKET_SIZE, None
     scalars = f[4:]
-    if scalars[1] > _MAX_STATE or scalars[2] > _MAX_QUALITY or scalars[12] > _MAX_CONTROL:
+    if scalars[SC_STATE] > _MAX_STATE or scalars[SC_QUALITY] > _MAX_QUALITY or scalars[SC_CONTROL] > _MAX_CONTROL:
         return RejectReason.BAD_ENUM, None
     if not view.floats_finite():
         return RejectReason.NOT_FINITE, None

@@ -35,7 +35,18 @@ from typing import Any
 
 import numpy as np
 
-from drivers.fri.codec import COMMAND_SIZE, MEASUREMENT_RX_CAPACITY, CommandView, MeasurementView, unpack_measurement
+from drivers.fri.codec import (
+    COMMAND_SIZE,
+    MEASUREMENT_RX_CAPACITY,
+    SC_CONTROL,
+    SC_MSR_SAMPLE_TIME,
+    SC_QUALITY,
+    SC_STATE,
+    SC_TIMESTAMP,
+    CommandView,
+    MeasurementView,
+    unpack_measurement,
+)
 from drivers.fri.constants import (
     MAX_CYCLE_S,
     MIN_CYCLE_S,
@@ -225,7 +236,7 @@ class FriDriver(Driver):
             if status is ReadStatus.TIMEOUT or status is ReadStatus.REJECTED:
                 continue
             in_cmd = self._fri_state == _CMD
-            control = self._scalars[12]  # type: ignore[index]
+            control = self._scalars[SC_CONTROL]  # type: ignore[index]
             self._write(None)
             if rearm and self._sent_request is not MailboxRequest.START:
                 rearm = False
@@ -249,11 +260,11 @@ class FriDriver(Driver):
         s = self._scalars
         if s is None:
             return f": no valid measurement from {self._krc_ip} arrived (is friOpen running, are krc_host and the port right?)"
-        if s[2] < self._min_start_quality:
-            return f": link quality {FriQuality(s[2]).name} stayed below min_start_quality {self._min_start_quality.name}"
-        if s[12] != self._target and not self.mailbox.selects_strategy:
+        if s[SC_QUALITY] < self._min_start_quality:
+            return f": link quality {FriQuality(s[SC_QUALITY]).name} stayed below min_start_quality {self._min_start_quality.name}"
+        if s[SC_CONTROL] != self._target and not self.mailbox.selects_strategy:
             return (
-                f": the KRC reports strategy {_strategy_name(s[12])} and the {self.mailbox.name} convention cannot select a "
+                f": the KRC reports strategy {_strategy_name(s[SC_CONTROL])} and the {self.mailbox.name} convention cannot select a "
                 "strategy: set it in the KRL program or use another convention"
             )
         return ": the KRL program did not call friStart (check the mailbox convention)"
@@ -319,9 +330,9 @@ class FriDriver(Driver):
         return {
             "krc": f"{self._krc_ip}:{self._krc_port or '*'}",
             "local": "%s:%d" % self._local_address if self._local_address else None,
-            "state": FriState(s[1]).name if s else None,
-            "quality": FriQuality(s[2]).name if s else None,
-            "control": _strategy_name(s[12]) if s else None,
+            "state": FriState(s[SC_STATE]).name if s else None,
+            "quality": FriQuality(s[SC_QUALITY]).name if s else None,
+            "control": _strategy_name(s[SC_CONTROL]) if s else None,
             "requested": self._target.name,
             "min_start_quality": self._min_start_quality.name,
             "mailbox": self.mailbox.name,
@@ -472,7 +483,7 @@ class FriDriver(Driver):
         np.subtract(view.msr_jnt_pos, self._q_ref, out=dq)
         np.abs(dq, out=dq)
         np.multiply(dq, self._inv_speed, out=dq)  # [s] the fastest joint needs this long for its step
-        return float(dq.max()) > cycles * min(scalars[3], MAX_CYCLE_S) + 0.002
+        return float(dq.max()) > cycles * min(scalars[SC_MSR_SAMPLE_TIME], MAX_CYCLE_S) + 0.002
 
     def _accept(self, state: RobotState) -> ReadStatus:
         view = self._views[self._cur]
@@ -488,15 +499,15 @@ class FriDriver(Driver):
         if restart:
             self._velocity.reset()
             state.qd_rad_s[:] = self._velocity.update(state.q_rad, 0.0)
-            self._t_robot_s = float(scalars[0])
+            self._t_robot_s = float(scalars[SC_TIMESTAMP])
         else:
             dt_s = self._robot_dt_s(scalars, seq_delta, t_ns)
             state.qd_rad_s[:] = self._velocity.update(state.q_rad, dt_s)
-            self._t_robot_s = self._robot_time_s(float(scalars[0]), dt_s)
+            self._t_robot_s = self._robot_time_s(float(scalars[SC_TIMESTAMP]), dt_s)
         state.t_s = self._t_robot_s
         self.stats.on_accept(t_ns, seq_delta, scalars)
         self._last_seq = seq
-        self._last_t_s = scalars[0]
+        self._last_t_s = scalars[SC_TIMESTAMP]
         self._last_recv_ns = t_ns
         self._reply_addr = self._cand_addr
         if self._krc_port is None:  # lock onto the KRC's port: other ports are foreign from now on
@@ -504,8 +515,8 @@ class FriDriver(Driver):
         self._q_ref[:] = view.msr_jnt_pos
         self._pending = True
         self._scalars = scalars
-        previous, self._fri_state = self._fri_state, scalars[1]
-        if previous >= 0 and previous != scalars[1]:
+        previous, self._fri_state = self._fri_state, scalars[SC_STATE]
+        if previous >= 0 and previous != scalars[SC_STATE]:
             if previous == _CMD and self._request is MailboxRequest.START:
                 # the KRC left command mode by itself (a quality drop, a limit): stop asking for it,
                 # so a KRL program that starts on a level does not re-enter CMD without an explicit
@@ -530,10 +541,10 @@ class FriDriver(Driver):
         and immune to the float32 quantization of ``intf.timestamp`` (1 ms at t > 2.3 h). The
         timestamp, then the host clock, are fallbacks for a KRC that reports no valid cycle.
         """
-        cycle_s = scalars[3]
+        cycle_s = scalars[SC_MSR_SAMPLE_TIME]
         if 0.5 * MIN_CYCLE_S <= cycle_s <= 2.0 * MAX_CYCLE_S:
             return seq_delta * cycle_s
-        dt_s = scalars[0] - self._last_t_s
+        dt_s = scalars[SC_TIMESTAMP] - self._last_t_s
         if dt_s > 0.0:
             return dt_s
         return (t_ns - self._last_recv_ns) * 1e-9
@@ -597,7 +608,7 @@ class FriDriver(Driver):
         if self._request is MailboxRequest.START and self._fri_state != _CMD and self._scalars is not None:
             if self.mailbox.stop_before_start(self._views[self._cur].krl_int):
                 return MailboxRequest.STOP
-            if self._scalars[2] < self._min_start_quality:
+            if self._scalars[SC_QUALITY] < self._min_start_quality:
                 return MailboxRequest.IDLE
         return self._request
 

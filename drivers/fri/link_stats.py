@@ -11,6 +11,23 @@ from typing import Any
 
 import numpy as np
 
+from drivers.fri.codec import (
+    SC_ANSWER_RATE,
+    SC_CMD_SAMPLE_TIME,
+    SC_CONTROL,
+    SC_ERROR,
+    SC_JITTER,
+    SC_LATENCY,
+    SC_MISS_COUNTER,
+    SC_MISS_RATE,
+    SC_MSR_SAMPLE_TIME,
+    SC_POWER,
+    SC_QUALITY,
+    SC_SAFETY_LIMITS,
+    SC_STATE,
+    SC_TIMESTAMP,
+    SC_WARNING,
+)
 from drivers.fri.constants import FriQuality, FriState, RejectReason
 
 _NS = 1e-9
@@ -104,19 +121,19 @@ def _krc_report(s: tuple | None) -> dict[str, Any] | None:
     if s is None:
         return None
     return {
-        "timestamp_s": float(s[0]),
-        "state": FriState(s[1]).name,
-        "quality": FriQuality(s[2]).name,
-        "desired_msr_sample_time_s": float(s[3]),
-        "desired_cmd_sample_time_s": float(s[4]),
-        "safety_limits": float(s[5]),
-        "answer_rate": float(s[6]),
-        "latency_s": float(s[7]),
-        "jitter_s": float(s[8]),
-        "miss_rate": float(s[9]),
-        "miss_counter": int(s[10]),
-        "power": int(s[11]),
-        "control": int(s[12]),
-        "error": int(s[13]),
-        "warning": int(s[14]),
+        "timestamp_s": float(s[SC_TIMESTAMP]),
+        "state": FriState(s[SC_STATE]).name,
+        "quality": FriQuality(s[SC_QUALITY]).name,
+        "desired_msr_sample_time_s": float(s[SC_MSR_SAMPLE_TIME]),
+        "desired_cmd_sample_time_s": float(s[SC_CMD_SAMPLE_TIME]),
+        "safety_limits": float(s[SC_SAFETY_LIMITS]),
+        "answer_rate": float(s[SC_ANSWER_RATE]),
+        "latency_s": float(s[SC_LATENCY]),
+        "jitter_s": float(s[SC_JITTER]),
+        "miss_rate": float(s[SC_MISS_RATE]),
+        "miss_counter": int(s[SC_MISS_COUNTER]),
+        "power": int(s[SC_POWER]),
+        "control": int(s[SC_CONTROL]),
+        "error": int(s[SC_ERROR]),
+        "warning": int(s[SC_WARNING]),
     }

@@ -21,7 +21,23 @@ import numpy as np
 
 import struct
 
-from drivers.fri.codec import INTF_ROBOT_SCALARS, INTF_ROBOT_SCALARS_OFFSET, MSR_DATA_DTYPE, MSR_DATA_FLOATS, CommandView, MeasurementView, field_layout
+from drivers.fri.codec import (
+    INTF_ROBOT_SCALARS,
+    INTF_ROBOT_SCALARS_OFFSET,
+    MSR_DATA_DTYPE,
+    MSR_DATA_FLOATS,
+    SC_CONTROL,
+    SC_ERROR,
+    SC_MSR_SAMPLE_TIME,
+    SC_POWER,
+    SC_QUALITY,
+    SC_STATE,
+    SC_TIMESTAMP,
+    SC_WARNING,
+    CommandView,
+    MeasurementView,
+    field_layout,
+)
 from drivers.fri.constants import COMMAND_SIZE, NUM_JOINTS, ControlStrategy
 from hlrobot.driver.command import Command
 from hlrobot.driver.state import STATE_ARRAYS, InterfaceMode, LinkQuality, RobotState, state_block_layout
@@ -101,14 +117,14 @@ class MeasurementDecoder:
     def decode(self, view: MeasurementView, scalars: tuple, state: RobotState) -> None:
         """Fill ``state`` (not ``qd_rad_s`` and ``t_recv_ns``: the driver's)."""
         state.seq = _U16.unpack_from(view.buffer, 0)[0]
-        state.t_s = scalars[0]
-        state.mode = _MODES[scalars[1]]
-        state.quality = _QUALITIES[scalars[2]]
-        state.cycle_s = scalars[3]
-        state.power_on = scalars[11] != 0
-        state.strategy = scalars[12]
-        state.error_bits = scalars[13]
-        state.warning_bits = scalars[14]
+        state.t_s = scalars[SC_TIMESTAMP]
+        state.mode = _MODES[scalars[SC_STATE]]
+        state.quality = _QUALITIES[scalars[SC_QUALITY]]
+        state.cycle_s = scalars[SC_MSR_SAMPLE_TIME]
+        state.power_on = scalars[SC_POWER] != 0
+        state.strategy = scalars[SC_CONTROL]
+        state.error_bits = scalars[SC_ERROR]
+        state.warning_bits = scalars[SC_WARNING]
         np.copyto(self._wire64, view.data_floats)
         measured = state.block[:MEASURED_FLOATS]
         self._src.take(_WIRE_INDEX, out=measured, mode="clip")
