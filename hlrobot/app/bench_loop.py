@@ -16,6 +16,12 @@ emulator's period jitter, and the machine; each worker job's time (submit to res
 loop ran) against the same job alone in a fresh worker after the load stopped. ``floor`` also runs the bare Python exchange
 (``rt_floor/floor.sh`` of the workplace's shared tools) before and after, so every figure
 comes with the floor of the same window.
+
+``plan`` (a task name, with ``plan_scene``) adds what `serve` does with a goal: after the motions,
+``plan_window_s`` of robot time holding still with nothing else to do, then as long planning
+that task around the scene in the worker, plan after plan; for each window the KRC's answer
+rate (1 - its miss counter's increase over the measurements received, from the measurements
+themselves) and the loop's compute p50/p99.
 """
 
 from __future__ import annotations
@@ -28,6 +34,8 @@ import sys
 import time
 from pathlib import Path
 from typing import Any, Callable
+
+import numpy as np
 
 from hlrobot.app.execute import ExecutionError
 from hlrobot.app.machine import machine_info
@@ -112,6 +120,7 @@ def _job_times(log: list[tuple[str, float]]) -> dict[str, dict[str, float]]:
 
 def _one_run(
     config: Path | str, duration_s: float, progress: Callable[[float], None] | None, samples: dict[str, tuple],
+    plan: tuple[str, str, float] | None = None,
 ) -> dict[str, Any]:
     cfg = with_simulator_timing(load_app_config(config), "realtime")
     fri = dataclasses.replace(cfg.driver.fri, local_port=0)
@@ -120,6 +129,7 @@ def _one_run(
     motions: list[dict] = []
     t_wall0 = time.monotonic()
     activation_error = None
+    planning: dict[str, Any] | None = None
     with robot_session(cfg, with_sim=True, activate=False) as s:
         _record_job_samples(s, samples)
         loop = s.loop
@@ -130,6 +140,8 @@ def _one_run(
             activation_error = str(exc).split(" (")[0]
         else:
             _run_motions(s, cfg.robot.ee_frame, duration_s, motions, progress)
+            if plan is not None and not loop.watchdog.tripped:
+                planning = plan_windows(s, cfg, *plan)
         timing = loop.timing.summary()
         link = s.runtime.driver.link_stats()
         watchdog_trips = loop.watchdog.trips
@@ -166,22 +178,70 @@ def _one_run(
         "process_setup": setup,
         "worker_placement": placement,
         "worker_jobs": jobs,
+        **({"planning": planning} if plan is not None else {}),
+    }
+
+
+def plan_windows(s: Session, cfg: Any, task: str, scene: str, window_s: float) -> dict[str, Any]:
+    """The loop's answer rate and compute time holding still, then while the worker plans
+    ``task`` around ``scene`` again and again (``window_s`` of robot time each), as `serve` plans."""
+    loop = s.loop
+
+    def mark() -> tuple[int, int, int]:
+        link = s.runtime.driver.link_stats()
+        krc = link.get("krc") or {}
+        return loop.timing.count, int(link.get("accepted", 0)), int(krc.get("miss_counter", 0))
+
+    def window(a: tuple[int, int, int], b: tuple[int, int, int]) -> dict[str, Any]:
+        ring, n = loop.timing, b[0] - a[0]
+        idx = [i % ring.size for i in range(max(a[0], b[0] - ring.size), b[0])]
+        comp = np.asarray(ring.compute_ns[idx], dtype=float) / 1e3 if idx else np.zeros(0)
+        got = b[1] - a[1]
+        return {
+            "cycles": n, "measurements": got, "krc_missed": b[2] - a[2],
+            "answer_rate": round(1.0 - (b[2] - a[2]) / got, 6) if got > 0 else None,
+            "compute_us_p50": float(np.percentile(comp, 50)) if comp.size else None,
+            "compute_us_p99": float(np.percentile(comp, 99)) if comp.size else None,
+        }
+
+    a = mark()
+    t_end = loop.state.t_s + window_s
+    loop.run(stop=lambda: loop.state.t_s >= t_end)
+    b = mark()
+    times = []
+    t_end = loop.state.t_s + window_s
+    while loop.state.t_s < t_end and not loop.watchdog.tripped:
+        t0 = time.monotonic()
+        s.run_job("hlrobot.app.jobs:plan_references", cfg, task, scene, task)
+        times.append(time.monotonic() - t0)
+    c = mark()
+    return {
+        "task": task, "scene": scene, "window_s": window_s, "plans": len(times),
+        "plan_time_median_s": round(float(np.median(times)), 4) if times else None,
+        "holding": window(a, b), "planning": window(b, c),
     }
 
 
 def run_loop_benchmark(
     config: Path | str = "configs/sim.yaml", duration_s: float = 60.0, progress: Callable[[float], None] | None = None, *,
-    repeat: int = 1, load: int = 0, floor: bool = False,
+    repeat: int = 1, load: int = 0, floor: bool = False, plan: str | None = None, plan_scene: str = "paper", plan_window_s: float = 10.0,
 ) -> dict[str, Any]:
     """See the module docstring; one dict (JSON-able) with the runs and their aggregate."""
-    if repeat < 1 or load < 0 or not duration_s > 0:
-        raise ValueError(f"bench loop: repeat >= 1, load >= 0 and duration > 0 (got repeat={repeat}, load={load}, duration={duration_s})")
+    if repeat < 1 or load < 0 or not duration_s > 0 or not plan_window_s > 0:
+        raise ValueError(f"bench loop: repeat >= 1, load >= 0, duration > 0 and plan window > 0 (got repeat={repeat}, load={load}, "
+                         f"duration={duration_s}, plan window={plan_window_s})")
+    if plan is not None:
+        from hlrobot.planning.task_setup import load_planning_inputs
+
+        inputs = load_planning_inputs(config)
+        inputs.task(plan)  # unknown names fail before anything starts, with the valid ones listed
+        inputs.scene(plan_scene)
     before = machine_info()
     hogs = start_load(load)
     try:
         floor_before = run_floor() if floor else None
         samples: dict[str, tuple] = {}
-        runs = [_one_run(config, duration_s, progress, samples) for _ in range(repeat)]
+        runs = [_one_run(config, duration_s, progress, samples, (plan, plan_scene, plan_window_s) if plan else None) for _ in range(repeat)]
         floor_after = run_floor() if floor else None
     finally:
         stop_load(hogs)

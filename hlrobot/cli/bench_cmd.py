@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable
 
-from hlrobot.cli.arg_types import positive_int
+from hlrobot.cli.arg_types import positive_float, positive_int
 
 
 @dataclass(frozen=True)
@@ -109,11 +109,16 @@ def _loop_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--repeat", type=int, default=1, help="runs, each a fresh session (default 1)")
     p.add_argument("--load", type=int, default=0, metavar="N", help="start N CPU-bound processes beside the benchmark (default 0)")
     p.add_argument("--floor", action="store_true", help="also run the bare Python exchange (shared rt_floor tool) before and after")
+    p.add_argument("--plan", default=None, metavar="TASK",
+                   help="after the motions: answer rate and compute holding still, then while the worker plans TASK again and again (as serve plans a goal)")
+    p.add_argument("--plan-scene", default="paper", help="obstacle scene for --plan (default paper)")
+    p.add_argument("--plan-window", type=positive_float, default=10.0, help="robot time of each --plan window [s] (default 10)")
 
 
 def _loop_run(args: argparse.Namespace) -> tuple[dict[str, Any], str]:
     bench = importlib.import_module("hlrobot.app.bench_loop")
-    report = bench.run_loop_benchmark(args.config, args.duration, repeat=args.repeat, load=args.load, floor=args.floor)
+    report = bench.run_loop_benchmark(args.config, args.duration, repeat=args.repeat, load=args.load, floor=args.floor,
+                                      plan=args.plan, plan_scene=args.plan_scene, plan_window_s=args.plan_window)
     lines = [json.dumps(report, indent=2), ""]
     for i, r in enumerate(report["runs"], 1):
         t = r["runtime_timing_us"]
@@ -129,6 +134,13 @@ def _loop_run(args: argparse.Namespace) -> tuple[dict[str, Any], str]:
                  f"mean {report['answer_rate_cmd_mean']}; {report['load_processes']} CPU-bound processes beside")
     for name, j in report.get("worker_jobs", {}).items():
         lines.append(f"worker job {name}: alone {j['standalone_s']:.3f} s, beside the loop at most {j['in_loop_max_s']} s (x{j['slowdown_max']})")
+    for i, r in enumerate(report["runs"], 1):
+        pl = r.get("planning")
+        if pl:
+            h, w = pl["holding"], pl["planning"]
+            lines.append(f"run {i}: holding still {h['answer_rate']} answered, compute p50/p99 {_us(h['compute_us_p50'])}/{_us(h['compute_us_p99'])} us; "
+                         f"planning {pl['task']} ({pl['scene']}) x{pl['plans']}, median {pl['plan_time_median_s']} s: {w['answer_rate']} answered, "
+                         f"compute p50/p99 {_us(w['compute_us_p50'])}/{_us(w['compute_us_p99'])} us")
     if "floor" in report:
         lines.append(f"floor (bare Python exchange): before {report['floor']['before']}, after {report['floor']['after']}")
     return report, "\n".join(lines)
@@ -141,6 +153,10 @@ BENCHMARKS: dict[str, Benchmark] = {
     "controller": Benchmark("the configured controller + safety filter alone on the standard motion (no link)", _controller_args, _controller_run),
     "sim": Benchmark("MuJoCo KRC emulator: lockstep real-time factor and realtime jitter", _sim_args, _sim_run),
 }
+
+
+def _us(v: float | None) -> str:
+    return "-" if v is None else f"{v:.0f}"
 
 
 def register(sub: argparse._SubParsersAction) -> None:
