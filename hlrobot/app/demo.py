@@ -78,7 +78,7 @@ def _target_rows(result: dict) -> list[dict]:
 
 def run_demo(opts: DemoOptions, say: Callable[[str], None] = print, progress=None) -> dict[str, Any]:
     """Run the demo; returns the JSON-able result (``result["ok"]``: every target met)."""
-    from hlrobot.cli.progress import Progress
+    from hlrobot.app.progress import Progress
 
     cfg = with_simulator_timing(load_app_config(opts.config), opts.timing)
     if cfg.driver.simulator is None:  # checked before anything is written or planned
@@ -145,7 +145,7 @@ def run_demo(opts: DemoOptions, say: Callable[[str], None] = print, progress=Non
 def write_figures(opts: DemoOptions, refs, rec: dict) -> dict[str, str]:
     from hlrobot.app.figures import render_hand_path_png
     from hlrobot.bus.tracking import TrackingSeries
-    from hlrobot.cli.plot_cmd import render_tracking_png
+    from hlrobot.app.tracking_figure import render_tracking_png
     from hlrobot.planning.plan_report import hand_path
 
     out = {}

@@ -34,7 +34,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def _run(args: argparse.Namespace) -> int:
     from hlrobot.app.experiment import ExperimentOptions, format_table, markdown_table, replace_readme_table, run_experiment
-    from hlrobot.cli.progress import Progress
+    from hlrobot.app.progress import Progress
 
     bad = [m for m in args.mounts if m not in ("anthropomorphic", "industrial")]
     if bad:

@@ -7,6 +7,6 @@
 - :mod:`~hlrobot.control.base` — the :class:`Controller` base class;
 - :mod:`~hlrobot.control.joint_hold`, :mod:`~hlrobot.control.joint_impedance`,
   :mod:`~hlrobot.control.cartesian_elbow` — the controllers;
-- :mod:`~hlrobot.control.task_error`, :mod:`~hlrobot.control.projectors`,
+- :mod:`~hlrobot.geometry.pose_error`, :mod:`~hlrobot.control.projectors`,
   :mod:`~hlrobot.control.damping_design` — the maths they share.
 """

@@ -36,7 +36,7 @@ from hlrobot.control.damping_design import ratio_damping_weights
 from hlrobot.control.joint_limit_task import JointLimitGains, JointLimitTask
 from hlrobot.control.projectors import inverse_and_inverse_sqrt_spd, static_nullspace_projector
 from hlrobot.control.reference import Reference
-from hlrobot.control.task_error import pose_error
+from hlrobot.geometry.pose_error import pose_error
 from hlrobot.driver.command import Command
 from hlrobot.driver.state import RobotState
 from hlrobot.model.arm_model import ArmModel

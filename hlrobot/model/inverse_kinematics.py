@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import least_squares
 
-from hlrobot.control.task_error import pose_error, pose_error_jacobian
+from hlrobot.geometry.pose_error import pose_error, pose_error_jacobian
 from hlrobot.model.arm_model import ArmModel
 
 

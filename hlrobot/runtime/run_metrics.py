@@ -21,7 +21,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from scipy.signal import butter, filtfilt
 
-from hlrobot.control.task_error import rotation_error_angle
+from hlrobot.geometry.pose_error import rotation_error_angle
 
 
 @dataclass(frozen=True)

@@ -45,7 +45,7 @@ def test_the_reference_stays_visible_under_the_executed_line(tmp_path, monkeypat
     import matplotlib.pyplot as plt
 
     from hlrobot.bus.tracking import TrackingSeries
-    from hlrobot.cli.plot_cmd import render_tracking_png
+    from hlrobot.app.tracking_figure import render_tracking_png
 
     saved = {}
     monkeypatch.setattr(plt.Figure, "savefig", lambda self, out, **kw: saved.setdefault("fig", self))

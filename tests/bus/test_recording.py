@@ -21,7 +21,7 @@ from hlrobot.bus.recording import RecordingError, RecordingWriter, read_recordin
 from hlrobot.bus.session import open_session
 from hlrobot.bus.tracking import TrackingSeries
 from hlrobot.cli.main import main
-from hlrobot.cli.plot_cmd import render_tracking_png
+from hlrobot.app.tracking_figure import render_tracking_png
 from hlrobot.control.joint_impedance import JointImpedance
 from hlrobot.control.minimum_jerk import minimum_jerk_task_trajectory
 from hlrobot.control.reference_player import ReferencePlayer

@@ -14,7 +14,7 @@ from hlrobot.control.projectors import (
     static_nullspace_projector,
 )
 from hlrobot.control.reference import Reference
-from hlrobot.control.task_error import pose_error, pose_error_jacobian, rotation_error_angle
+from hlrobot.geometry.pose_error import pose_error, pose_error_jacobian, rotation_error_angle
 from hlrobot.driver import Command, RobotState
 from hlrobot.geometry.so3 import exp_so3, log_so3
 from hlrobot.model.lwr4 import lwr4_model

@@ -11,7 +11,7 @@ import pytest
 from hlrobot.control.cartesian_elbow import CartesianElbow, CartesianElbowGains
 from hlrobot.control.damping_design import damping_from_ratio
 from hlrobot.control.reference import Reference
-from hlrobot.control.task_error import pose_error
+from hlrobot.geometry.pose_error import pose_error
 from hlrobot.driver import Command, RobotState
 from hlrobot.geometry.so3 import exp_so3
 from hlrobot.model.lwr4 import lwr4_model

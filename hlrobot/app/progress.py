@@ -1,4 +1,4 @@
-"""Progress display for long CLI steps: a one-line bar on a terminal, plain lines otherwise."""
+"""Progress display for long steps (demo, experiment): a one-line bar on a terminal, plain lines otherwise."""
 
 from __future__ import annotations
 

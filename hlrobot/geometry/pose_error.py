@@ -1,4 +1,4 @@
-"""Task-space errors of the controllers, with their Jacobians (tested by finite differences).
+"""Pose errors (position and orientation) and their Jacobians, for the controllers and the IK (tested by finite differences).
 
 Pose error e = [p_ref - p; log(R_ref R^T)] in the world frame: the rotation part is the
 rotation vector that takes the current orientation to the reference (log map of SO(3)), so

@@ -1,0 +1,81 @@
+"""The layers of hlrobot/ point one way (issue 15): a module imports only from its own layer or
+the ones below it, in this order (bottom first):
+
+    geometry, model, config, driver, control, planning, safety, runtime, bus, app, view, cli
+
+and nothing under hlrobot/ imports the FRI driver package (``drivers``) or the emulator
+(``sim_server``). The import graph is read from the source (every ``import`` and ``from ...
+import``, at any depth in a module, so lazy imports count too).
+
+The crossings that remain are listed in KNOWN with the reason; the test fails on any crossing
+not listed, and on a listed one that is gone (so the list only shrinks).
+"""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+PACKAGE = Path(__file__).resolve().parents[1] / "hlrobot"
+LAYERS = ("geometry", "model", "config", "driver", "control", "planning", "safety", "runtime", "bus", "app", "view", "cli")
+OUTSIDE = ("drivers", "sim_server")
+
+#: (importing file, imported module): why it is still there
+KNOWN = {
+    ("app/drivers.py", "drivers"): "the driver registry is hard-coded (entry points: issue 15 item 1)",
+    ("app/session.py", "sim_server"): "a session starts its own emulator (the emulator as a driver plugin: issue 15 item 1)",
+    ("cli/sim_cmd.py", "sim_server"): "`hlrobot sim` runs the emulator (a plugin's own command: issue 15 item 1)",
+    ("model/description.py", "hlrobot.config.decode"): "the robot description file is parsed with the config decoders",
+    ("model/description.py", "hlrobot.config.errors"): "the robot description file is parsed with the config decoders",
+    ("model/description.py", "hlrobot.config.fields"): "the robot description file is parsed with the config decoders",
+    ("model/human_arm.py", "hlrobot.config.human"): "the human arm is sized from the config's human section",
+    ("model/human_arm.py", "hlrobot.config.tasks"): "Table I's mapping of task postures lives with the arm model",
+    ("model/table1_check.py", "hlrobot.config.human"): "validation code in model/ (to tools/: issue 15 item 2)",
+    ("model/table1_check.py", "hlrobot.config.tasks"): "validation code in model/ (to tools/: issue 15 item 2)",
+    ("model/hand_path_check.py", "hlrobot.config.human"): "validation code in model/ (to tools/: issue 15 item 2)",
+}
+
+
+def _imports(path: Path) -> set[str]:
+    out = set()
+    for node in ast.walk(ast.parse(path.read_text(), str(path))):
+        if isinstance(node, ast.Import):
+            out.update(a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            out.add(node.module)
+    return out
+
+
+def crossings() -> set[tuple[str, str]]:
+    """(file relative to hlrobot/, imported module) for every import that points up or outside."""
+    found = set()
+    for path in sorted(PACKAGE.rglob("*.py")):
+        rel = path.relative_to(PACKAGE)
+        if len(rel.parts) == 1:  # hlrobot/__init__.py, __main__.py: the entry points, above everything
+            continue
+        layer = rel.parts[0]
+        assert layer in LAYERS, f"hlrobot/{layer}/ is in no layer; add it to LAYERS where it belongs"
+        for mod in _imports(path):
+            top = mod.split(".")
+            if top[0] in OUTSIDE:
+                found.add((rel.as_posix(), top[0]))
+            elif top[0] == "hlrobot" and len(top) > 1 and top[1] in LAYERS and LAYERS.index(top[1]) > LAYERS.index(layer):
+                found.add((rel.as_posix(), mod))
+    return found
+
+
+def test_imports_point_down_the_layers():
+    new = sorted(crossings() - set(KNOWN))
+    assert not new, "imports that point up the layers or into drivers/sim_server:\n" + "\n".join(f"  hlrobot/{f} imports {m}" for f, m in new)
+
+
+def test_the_list_of_known_crossings_only_shrinks():
+    gone = sorted(set(KNOWN) - crossings())
+    assert not gone, "no longer crossing, remove from KNOWN:\n" + "\n".join(f"  hlrobot/{f} -> {m}" for f, m in gone)
+
+
+def test_the_walk_sees_lazy_imports(tmp_path):
+    # an import inside a function is an import: the walk must see it
+    f = tmp_path / "m.py"
+    f.write_text("def f():\n    from hlrobot.cli.main import main\n    import sim_server.server\n")
+    assert _imports(f) == {"hlrobot.cli.main", "sim_server.server"}
