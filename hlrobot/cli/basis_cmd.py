@@ -44,6 +44,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     e.add_argument("--arm", default="R", choices=["L", "R"])
     e.add_argument("--components", type=int, default=None, help="M of the min-norm variant (default: PlannerConfig's)")
     e.add_argument("--metric", default=None, choices=["jerk", "score_variance", "euclidean"], help="norm of the min-norm variant (default: PlannerConfig's)")
+    e.add_argument("--config", default=None, help="application config whose planner section is scored as 'configured' (default: the planner defaults)")
     e.set_defaults(func=_evaluate)
 
 
@@ -140,8 +141,13 @@ def _evaluate(args: argparse.Namespace) -> int:
     from hlrobot.planning.evaluation import ue_adl_prediction
     from hlrobot.planning.recordings import RecordingError
 
-    cfg = PlannerConfig()
     try:
+        if args.config:
+            from hlrobot.config import load_app_config
+
+            cfg = load_app_config(args.config).planner
+        else:
+            cfg = PlannerConfig()
         report = ue_adl_prediction(
             args.data,
             parse_subjects(args.train),
@@ -150,6 +156,7 @@ def _evaluate(args: argparse.Namespace) -> int:
             args.arm,
             args.components or cfg.min_norm_components,
             args.metric or cfg.min_norm_metric,
+            cfg,
         )
     except (RecordingError, ValueError, argparse.ArgumentTypeError) as exc:
         print(f"hlrobot basis evaluate: {exc}", file=sys.stderr)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import require_ue_adl
+from conftest import REPO, require_ue_adl
 from synthetic_reaches import synthetic_trials
 
 from hlrobot.cli.basis_cmd import parse_subjects
@@ -51,11 +51,16 @@ def test_info_of_the_shipped_basis_and_errors(tmp_path, capsys):
     assert main(["basis", "build", "--csv", str(tmp_path), "--smoothing", "lots", "--out", str(tmp_path / "o.json")]) == 2
 
 
-def test_evaluate_prints_the_three_planners(capsys):
+def test_evaluate_prints_the_planners_with_the_configured_one_and_trial_medians(capsys):
     root = require_ue_adl()
     assert main(["basis", "evaluate", "--data", str(root), "--train", "1-3", "--test", "4", "--components", "3"]) == 0
     out = capsys.readouterr().out
     assert "minimum-jerk" in out and "closed form" in out and "S1..S3, jerk" in out
+    assert "configured: Eq. 3, boundary rest" in out and "trial median" in out and "vs min-jerk" in out
+    assert main(["basis", "evaluate", "--data", str(root), "--train", "1-3", "--test", "4", "--config", str(REPO / "configs" / "sim.yaml")]) == 0
+    assert "configured: " in capsys.readouterr().out
+    assert main(["basis", "evaluate", "--data", str(root), "--train", "1-3", "--test", "4", "--config", "nope.yaml"]) == 2
+    assert "nope.yaml" in capsys.readouterr().err
 
 
 def test_parse_subjects():
