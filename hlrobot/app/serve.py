@@ -14,9 +14,10 @@ motion at once (the arm holds from the next cycle) and is answered on ``ack``.
 
 from __future__ import annotations
 
+import contextlib
 import signal
 import threading
-from typing import Any, Callable
+from typing import Any, Callable, Iterator
 
 import numpy as np
 
@@ -54,9 +55,25 @@ def serve(cfg: AppConfig, *, with_sim: bool = False, say: Callable[[str], None] 
           max_goals: int | None = None) -> dict[str, Any]:
     """Serve goals until ``stop`` is set, SIGINT/SIGTERM, or ``max_goals`` goals were served."""
     stop = stop or threading.Event()
+    with _stop_on_signals(stop):
+        return _serve(cfg, with_sim, say, stop, max_goals)
+
+
+@contextlib.contextmanager
+def _stop_on_signals(stop: threading.Event) -> Iterator[None]:
+    """SIGINT/SIGTERM set ``stop`` while serving (main thread only); the previous handlers come back after."""
+    saved = {}
     if threading.current_thread() is threading.main_thread():
         for sig in (signal.SIGINT, signal.SIGTERM):
-            signal.signal(sig, lambda *_: stop.set())
+            saved[sig] = signal.signal(sig, lambda *_: stop.set())
+    try:
+        yield
+    finally:
+        for sig, handler in saved.items():
+            signal.signal(sig, handler)
+
+
+def _serve(cfg: AppConfig, with_sim: bool, say: Callable[[str], None], stop: threading.Event, max_goals: int | None) -> dict[str, Any]:
     served: list[dict] = []
     state = {"mode": "ready"}
 

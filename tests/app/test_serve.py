@@ -72,3 +72,25 @@ def test_a_hold_request_stops_the_running_motion_at_once_and_refuses_goals_until
         tool.put("hlrobot/lwr/cmd/mode", encode("mode", {"mode": "sleep", "id": "bad"}))
         assert "valid: hold, ready" in acks.wait_for(lambda k, b: b.get("id") == "bad", timeout_s=30.0)[1]["detail"]
     assert not run.thread.is_alive() and not run.errors
+
+
+def test_serving_leaves_the_signal_handlers_as_it_found_them():
+    import signal
+    import threading
+
+    from hlrobot.app.serve import _stop_on_signals
+
+    def mine(*_):
+        pass
+
+    before, sigint = signal.signal(signal.SIGTERM, mine), signal.getsignal(signal.SIGINT)
+    try:
+        stop = threading.Event()
+        with _stop_on_signals(stop):
+            assert signal.getsignal(signal.SIGTERM) is not mine  # while serving: a signal asks the loop to stop
+            signal.raise_signal(signal.SIGTERM)
+            assert stop.is_set()
+        assert signal.getsignal(signal.SIGTERM) is mine
+        assert signal.getsignal(signal.SIGINT) is sigint
+    finally:
+        signal.signal(signal.SIGTERM, before)
