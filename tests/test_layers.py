@@ -30,9 +30,6 @@ KNOWN = {
     ("model/description.py", "hlrobot.config.fields"): "the robot description file is parsed with the config decoders",
     ("model/human_arm.py", "hlrobot.config.human"): "the human arm is sized from the config's human section",
     ("model/human_arm.py", "hlrobot.config.tasks"): "Table I's mapping of task postures lives with the arm model",
-    ("model/table1_check.py", "hlrobot.config.human"): "validation code in model/ (to tools/: issue 15 item 2)",
-    ("model/table1_check.py", "hlrobot.config.tasks"): "validation code in model/ (to tools/: issue 15 item 2)",
-    ("model/hand_path_check.py", "hlrobot.config.human"): "validation code in model/ (to tools/: issue 15 item 2)",
 }
 
 

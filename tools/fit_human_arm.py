@@ -14,7 +14,7 @@ Reads the marker files of subjects 1-3 and their angle files, and prints:
    error relative to the shoulder per task and subject, on fit and held-back trials, in the
    scapula frame and in the thorax (planning) frame with a thorax-to-lab rotation per subject;
 4. segment lengths from the static landmarks and the fractions of body height;
-5. the constants to paste into hlrobot/model/human_arm.py and hlrobot/model/hand_path_check.py;
+5. the constants to paste into hlrobot/model/human_arm.py and tools/human_arm_checks/hand_path_check.py;
 6. the Table I mapping search (paper_table1 -> model): how many candidate mappings make the
    hand do what the paper says for each task, and the checks of the chosen mapping.
 
@@ -42,8 +42,8 @@ from hlrobot.config.tasks import TasksConfig
 from hlrobot.config.decode import load
 from hlrobot.geometry.so3 import matrix_to_rpy, rpy_to_matrix
 from hlrobot.model import human_arm as ha
-from hlrobot.model import table1_check as t1
-from hlrobot.model import ue_adl_markers as uam
+from human_arm_checks import table1_check as t1
+from human_arm_checks import ue_adl_markers as uam
 
 REPO = Path(__file__).resolve().parents[1]
 DEFAULT_DATA = REPO.parent / "shared" / "data" / "ue-adl"
@@ -427,7 +427,7 @@ def table1_search(model_cfg: HumanArmConfig, geometry: ha.ArmGeometry, all_assig
         u = np.clip(np.sum((mouth - a) * ab, -1) / np.sum(ab * ab, -1), 0, 1)
         return np.linalg.norm(mouth - (a + u[..., None] * ab), axis=-1)
 
-    # the checks of hlrobot.model.table1_check, vectorised
+    # the checks of human_arm_checks.table1_check, vectorised
     crit = [
         [st[..., 0, 1] < mid, en[..., 0, 1] > mid, np.abs(d[..., 0, 1]) > np.abs(d[..., 0, 0]), np.abs(d[..., 0, 2]) < 0.5 * np.abs(d[..., 0, 1]), np.maximum(st[..., 0, 2], en[..., 0, 2]) < 0],
         [en[..., 1, 0] > t1.IN_FRONT_M, np.abs(d[..., 1, 1]) < 0.5 * np.hypot(d[..., 1, 0], d[..., 1, 2])],

@@ -2,7 +2,7 @@
 
 Everything below was measured on the UE-ADL recordings (``../shared/data/ue-adl``: the angle
 files and, for ADL001-003, the raw markers) with ``tools/fit_human_arm.py``; the check of the
-fitted model against the recorded fingertip paths lives in :mod:`hlrobot.model.hand_path_check`.
+fitted model against the recorded fingertip paths lives in tools/human_arm_checks/hand_path_check.py.
 
 Joint vector
     q = the recordings' 7 arm angles, same order and signs, in radians (the planner's vector,
@@ -64,7 +64,7 @@ How well it reproduces the recordings (fingertip relative to the shoulder, RMS, 
 trials 4-5 after fitting on 1-3): 50-97 mm in the scapula frame with this shared geometry
 (33-61 mm with a geometry per subject), 98-154 mm in the thorax frame (scapula frozen);
 with the two unreported angles put back it drops to 18-20 mm, so the residual is what the
-7 recorded angles do not carry. Details: :mod:`hlrobot.model.hand_path_check`.
+7 recorded angles do not carry. Details: tools/human_arm_checks/hand_path_check.py.
 
 Segment lengths (``segment_lengths``)
     From body height H with :data:`LENGTH_FRACTIONS` unless the config gives lengths. The
@@ -101,7 +101,7 @@ Table I (:data:`PAPER_TABLE1_TO_MODEL`, :func:`tasks_in_model_convention`)
     mappings (zero posture hanging or forward, 3 zero axial rotations, every assignment of
     the three shoulder dofs to the three axes, every order, every sign, elbow/forearm offsets;
     ``tools/fit_human_arm.py --table1-all``) none makes the hand do all four things the paper
-    says (:mod:`hlrobot.model.table1_check`); 45 do three. Exactly one does T.1, T.2 and T.4,
+    says (tools/human_arm_checks/table1_check.py); 45 do three. Exactly one does T.1, T.2 and T.4,
     and it is the literal reading: the arm-forward zero of the recordings, dof 1 flexion
     (+ raises the arm), dof 2 horizontal abduction about the vertical, dof 3 axial rotation,
     applied in that order with + signs, elbow as is, pronation and both wrist angles negated.

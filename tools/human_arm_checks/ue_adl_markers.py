@@ -5,7 +5,7 @@ with raw Vicon markers (mm, lab frame x to the subject's right, y forward, z up;
 one static calibration trial per subject; the joint-angle files of the same trials are cut at
 movement onset/offset. This module reads both, aligns them, tracks the marker clusters as
 rigid bodies and estimates the glenohumeral centre, so that the human-arm model can be
-checked against the recorded fingertip path (:mod:`hlrobot.model.hand_path_check`).
+checked against the recorded fingertip path (tools/human_arm_checks/hand_path_check.py).
 
 - Marker CSV: ``frame`` then ``<MARKER>_x, _y, _z``; empty cells are gaps (read as NaN).
 - Angle CSV: a minimal reader of the columns this check needs (Finger Velocity, Scap_X/Y/Z,

@@ -1,6 +1,6 @@
 """Forward kinematics of recorded angles vs the recorded fingertip path (UE-ADL, ADL001-003).
 
-For a trial of :mod:`hlrobot.model.ue_adl_markers`, the human arm model
+For a trial of :mod:`human_arm_checks.ue_adl_markers`, the human arm model
 (:mod:`hlrobot.model.human_arm`) is driven with the trial's 7 recorded angles and its
 fingertip frame is compared with the recorded RFTP marker relative to the glenohumeral
 centre, sample by sample, in one of two frames:
@@ -36,7 +36,7 @@ from hlrobot.config.human import HumanArmConfig
 from hlrobot.geometry.so3 import exp_so3, rpy_to_matrix
 from hlrobot.model.arm_model import ArmModel
 from hlrobot.model.human_arm import DEFAULT_GEOMETRY, ArmGeometry, human_arm_model
-from hlrobot.model.ue_adl_markers import R_PLANNING_FROM_LAB, AlignedTrial, ShoulderCentre, load_aligned_trial, load_static
+from human_arm_checks.ue_adl_markers import R_PLANNING_FROM_LAB, AlignedTrial, ShoulderCentre, load_aligned_trial, load_static
 
 FIT_TRIALS = (1, 2, 3)
 HELD_OUT_TRIALS = (4, 5)
