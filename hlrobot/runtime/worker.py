@@ -97,7 +97,7 @@ class Job:
             else:
                 view = self._frame[self._got : min(self._need, self._got + budget)]  # straight into the frame: no appends, no copies
             try:
-                n = raw.readinto(view)  # into preallocated memory: no allocation when nothing came
+                n = raw.readinto(view)  # into preallocated memory (a view, nothing copied)
             except OSError as exc:
                 self._fail(f"reading from the worker failed: {exc}")
                 return
