@@ -18,6 +18,8 @@ from pathlib import Path
 
 from websockets.sync.client import connect
 
+_DIRECT = urllib.request.build_opener(urllib.request.ProxyHandler({}))  # never through an HTTP(S)_PROXY
+
 
 class BrowserPage:
     """``with BrowserPage(chromium, url, profile_dir) as page: png = page.screenshot()``"""
@@ -26,12 +28,13 @@ class BrowserPage:
         self.proc = subprocess.Popen(
             [browser, "--headless=new", "--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
              f"--window-size={size[0]},{size[1]}", "--remote-debugging-port=0", f"--user-data-dir={profile_dir}",
-             "--no-first-run", "--no-default-browser-check", url],
+             "--no-first-run", "--no-default-browser-check", "--no-proxy-server", url],
             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
         )
         try:
             port = self._port(profile_dir / "DevToolsActivePort", start_timeout_s)
-            self.ws = connect(self._page_socket(port, start_timeout_s), max_size=64 * 2**20, open_timeout=start_timeout_s)
+            # loopback only: no proxy from the environment, for the browser or for us
+            self.ws = connect(self._page_socket(port, start_timeout_s), max_size=64 * 2**20, open_timeout=start_timeout_s, proxy=None)
             self._id = 0
             # the viewport itself (a window's size includes the browser's own bars)
             self.call("Emulation.setDeviceMetricsOverride", {"width": size[0], "height": size[1], "deviceScaleFactor": 1, "mobile": False})
@@ -55,7 +58,7 @@ class BrowserPage:
     def _page_socket(port: int, timeout_s: float) -> str:
         deadline = time.monotonic() + timeout_s
         while time.monotonic() < deadline:
-            with urllib.request.urlopen(f"http://127.0.0.1:{port}/json/list", timeout=5) as r:
+            with _DIRECT.open(f"http://127.0.0.1:{port}/json/list", timeout=5) as r:
                 pages = [t for t in json.load(r) if t.get("type") == "page"]
             if pages:
                 return pages[0]["webSocketDebuggerUrl"]
