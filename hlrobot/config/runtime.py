@@ -23,7 +23,13 @@ class WatchdogConfig:
     )
     max_consecutive_missed: int = param(5, lo=1, hi=1000, doc="measurements lost in a row (sequence gap or read timeouts) before a trip")
     late_factor: float = param(1.5, lo=1.0, lo_open=True, hi=100.0, doc="a measurement period longer than this x the robot's cycle is late")
-    max_consecutive_late: int = param(5, lo=1, hi=10000, doc="late periods in a row before a trip")
+    max_consecutive_late: int = param(
+        25, lo=1, hi=10000,
+        doc="late periods in a row before a trip (>= 37 ms of a link slower than late_factor x its cycle). Not 5: streaks of 5-8 late "
+        "periods come from ordinary scheduling hiccups of a 2-CPU host while every measurement still arrived and was answered "
+        "(bench loop, dev VM: in 1 of 5 idle runs and in every run beside one CPU-bound process, answer rate >= 0.996); lost "
+        "measurements trip max_consecutive_missed, silence trips stale_state_s, and the robot rates its link itself (min_quality)",
+    )
     stale_state_s: float = param(0.02, lo=0.001, hi=1.0, unit="s", doc="the newest valid measurement is older than this (host clock): stale")
     max_frozen_timestamps: int = param(3, lo=1, hi=10000, doc="measurements in a row whose robot timestamp did not advance: stale")
     min_quality: Literal["unacceptable", "bad", "ok", "perfect"] = param(
