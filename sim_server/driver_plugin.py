@@ -62,8 +62,14 @@ class EmulatorPlugin(FriPlugin):
         fri = dataclasses.replace(fri, receive_timeout_s=read_s, activate_timeout_s=max(fri.activate_timeout_s, 2.0 * read_s))
         return dataclasses.replace(settings, fri=fri)
 
-    def isolated(self, settings: EmulatorSettings, *, scene: Sequence[Any] | None = None) -> EmulatorSettings:  # type: ignore[override]
-        sim = dataclasses.replace(settings.simulator, local_port=0, **({} if scene is None else {"scene": list(scene)}))
+    def isolated(  # type: ignore[override]
+        self, settings: EmulatorSettings, *, scene: Sequence[Any] | None = None, q_initial_rad: Sequence[float] | None = None,
+    ) -> EmulatorSettings:
+        extra: dict[str, Any] = {} if scene is None else {"scene": list(scene)}
+        if q_initial_rad is not None:
+            extra["q_initial_rad"] = tuple(float(q) for q in q_initial_rad)
+        sim = dataclasses.replace(settings.simulator, local_port=0, **extra)
+        sim.check()  # a start posture outside the joint limits is refused here, naming the joint
         return dataclasses.replace(settings, fri=dataclasses.replace(settings.fri, local_port=0), simulator=sim)
 
     def start_simulator(  # type: ignore[override]

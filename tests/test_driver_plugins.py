@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from hlrobot.app.assembly import build_runtime, isolated_config, link_settings, simulated_clock, with_simulator_timing
+from hlrobot.app.assembly import build_runtime, isolated_config, link_settings, plugin_of, simulated_clock, with_simulator_timing
 from hlrobot.config.app import AppConfig, load_app_config
 from hlrobot.schema.decode import decode, to_dict
 from hlrobot.schema.errors import ConfigError
@@ -60,6 +60,17 @@ def test_the_emulator_plugin_reports_its_clock_and_isolates_a_session():
     assert link_settings(cfg).cycle_s == cfg.driver.settings.simulator.fri_cycle_s
     with pytest.raises(NotImplementedError, match="driver kind 'fri'.*has no simulator"):
         isolated_config(load_app_config(CONFIGS / "real_lwr.yaml"))
+
+
+def test_an_isolated_session_can_start_the_simulated_arm_elsewhere():
+    q = (0.1, 0.4, -0.2, -1.1, 0.3, 0.2, 0.5)
+    for name in ("sim.yaml", "sim_panda.yaml"):
+        cfg = load_app_config(CONFIGS / name)
+        own = isolated_config(cfg, scene=[], q_initial_rad=q)
+        assert tuple(plugin_of(own).initial_posture_rad(own.driver.settings)) == q
+        assert isolated_config(cfg).driver.settings == isolated_config(cfg, q_initial_rad=None).driver.settings
+    with pytest.raises(ValueError, match=r"q_initial_rad\[1\].*A2 within its limits"):  # outside the LWR's range: refused, naming the joint
+        isolated_config(load_app_config(CONFIGS / "sim.yaml"), q_initial_rad=(0.0, 3.0, 0.0, 0.0, 0.0, 0.0, 0.0))
 
 
 def test_lockstep_lets_the_driver_outwait_the_emulators_stall_limit():

@@ -61,8 +61,13 @@ class MujocoArmPlugin(DriverPlugin):
     def with_timing(self, settings: MujocoArmSettings, timing: str) -> MujocoArmSettings:
         return dataclasses.replace(settings, timing=timing)
 
-    def isolated(self, settings: MujocoArmSettings, *, scene: Sequence[Any] | None = None) -> MujocoArmSettings:
-        return settings if scene is None else dataclasses.replace(settings, scene=list(scene))
+    def isolated(self, settings: MujocoArmSettings, *, scene: Sequence[Any] | None = None,
+                 q_initial_rad: Sequence[float] | None = None) -> MujocoArmSettings:
+        if scene is not None:
+            settings = dataclasses.replace(settings, scene=list(scene))
+        if q_initial_rad is not None:
+            settings = dataclasses.replace(settings, q_initial_rad=tuple(float(q) for q in q_initial_rad))
+        return settings
 
     def start_simulator(self, settings: MujocoArmSettings, *, driver: Driver, mount: Any, cpus: tuple[int, ...] | None,
                         overrides: dict[str, Any] | None = None) -> SimulatorProcess:

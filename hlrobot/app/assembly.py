@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
+from typing import Any
 
 from hlrobot.config.app import AppConfig
 from hlrobot.config.runtime import WatchdogConfig
@@ -116,9 +117,10 @@ def with_simulator_timing(cfg: AppConfig, timing: str | None) -> AppConfig:
     return dataclasses.replace(cfg, driver=dataclasses.replace(cfg.driver, settings=settings))
 
 
-def isolated_config(cfg: AppConfig, *, scene: list | None = None) -> AppConfig:
-    """``cfg`` for a simulated session of its own: free ports, and ``scene`` in the simulator."""
-    settings = plugin_of(cfg).isolated(cfg.driver.settings, scene=scene)
+def isolated_config(cfg: AppConfig, *, scene: list | None = None, q_initial_rad: Any = None) -> AppConfig:
+    """``cfg`` for a simulated session of its own: free ports, ``scene`` in the simulator, and the
+    simulated arm starting at ``q_initial_rad`` (when given)."""
+    settings = plugin_of(cfg).isolated(cfg.driver.settings, scene=scene, q_initial_rad=q_initial_rad)
     return dataclasses.replace(cfg, driver=dataclasses.replace(cfg.driver, settings=settings))
 
 

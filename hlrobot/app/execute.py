@@ -12,6 +12,7 @@ at a cycle boundary.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -23,9 +24,14 @@ from hlrobot.control.reference_trajectory import JointSamples, TaskTrajectory
 from hlrobot.model.arm_model import ArmModel
 from hlrobot.model.inverse_kinematics import IK_LIMIT_MARGIN_RAD, IkResult, PathIkResult
 from hlrobot.app.jobs import JobRunner, run_in_process
+from hlrobot.config.controller import ApproachConfig
 from hlrobot.config.robot import MountConfig, RobotConfig
 from hlrobot.geometry.so3 import matrix_to_rpy
 from hlrobot.runtime.loop import ControlLoop, Motion, MotionStatus
+
+
+#: points on the approach's path where its flange speed is bounded (minimum jerk over a joint line is smooth)
+_FLANGE_SPEED_SAMPLES = 33
 
 
 class ExecutionError(RuntimeError):
@@ -55,11 +61,29 @@ class ExecutionResult:
         return self.motion.status is MotionStatus.COMPLETED
 
 
-def joint_approach(q_from: np.ndarray, q_to: np.ndarray, qd_max_rad_s: np.ndarray, dt_s: float = 0.001, speed_fraction: float = 0.2, min_duration_s: float = 1.0) -> JointSamples:
-    """Minimum-jerk joint motion whose peak speed stays below ``speed_fraction`` x the limits."""
-    dq = np.asarray(q_to, float) - np.asarray(q_from, float)
+def joint_approach(
+    q_from: np.ndarray, q_to: np.ndarray, qd_max_rad_s: np.ndarray, dt_s: float = 0.001, speed_fraction: float | None = None,
+    min_duration_s: float | None = None, *, model: ArmModel | None = None, flange_speed_max_m_s: float = math.inf,
+) -> JointSamples:
+    """Minimum-jerk joint motion whose peak speed stays below ``speed_fraction`` x the limits:
+    each joint's ``qd_max_rad_s`` and, with ``model``, the flange's ``flange_speed_max_m_s`` (the
+    safety filter's EE speed check) along the straight joint path. Defaults:
+    :class:`~hlrobot.config.controller.ApproachConfig`."""
+    defaults = ApproachConfig()
+    speed_fraction = defaults.speed_fraction if speed_fraction is None else speed_fraction
+    min_duration_s = defaults.min_duration_s if min_duration_s is None else min_duration_s
+    if not 0.0 < speed_fraction <= 1.0:
+        raise ValueError(f"joint_approach: speed_fraction must be in (0, 1] (got {speed_fraction})")
+    q_from = np.asarray(q_from, float)
+    dq = np.asarray(q_to, float) - q_from
     # minimum jerk peaks at 1.875 x the mean speed
     T = max(min_duration_s, float(np.max(1.875 * np.abs(dq) / (speed_fraction * qd_max_rad_s))))
+    if model is not None and math.isfinite(flange_speed_max_m_s):
+        # flange speed at duration T: |J_lin(q(s)) dq| * s'(tau) / T; bound it on a grid of tau
+        tau = np.linspace(0.0, 1.0, _FLANGE_SPEED_SAMPLES)
+        s, ds, _ = minimum_jerk_profile(tau)
+        path_speed = np.array([np.linalg.norm(model.frame_jacobian(q_from + si * dq, "flange")[:3] @ dq) for si in s])
+        T = max(T, float(np.max(path_speed * ds)) / (speed_fraction * flange_speed_max_m_s))
     n = int(round(T / dt_s)) + 1
     t = np.linspace(0.0, T, n)
     s, ds, dds = minimum_jerk_profile(t / T)
@@ -86,6 +110,7 @@ def execute(
     max_path_error_rad: float = 0.01,
     robot: RobotConfig | None = None,
     run_job: JobRunner | None = None,
+    approach: ApproachConfig | None = None,
 ) -> ExecutionResult:
     """Run approach + motion on an active loop; returns when the motion is over.
 
@@ -101,29 +126,31 @@ def execute(
     ``robot`` / ``run_job``: the robot's config section and how to run the IK job (a session's
     :meth:`~hlrobot.app.session.Session.run_job`: its worker process); without ``run_job`` the IK
     runs here, between two cycles; without ``robot``, on the loop's model description.
+    ``approach``: its speed, shortest duration and settle time (``controller.approach``; default
+    :class:`~hlrobot.config.controller.ApproachConfig`).
     """
+    approach_cfg = approach or ApproachConfig()
+    # the approach stays inside what the safety filter allows (its joint speeds may be scaled down)
+    safety_limits = loop.safety.limits
+    qd_max = np.minimum(loop.model.limits.qd_max_rad_s, safety_limits.qd_max_rad_s)
     if robot is None:
         robot = _robot_config_of(loop.model)
     model = loop.model
     loop.run(max_cycles=5)  # a fresh measurement
     q_now = loop.state.q_rad.copy()
     cycle_s = loop.state.cycle_s or 0.001
-    elbow0 = trajectory.p_elbow_m[0] if trajectory.has_elbow and elbow_in_ik else None
-    # the IK runs as a job (the session's worker process) while the loop keeps answering the robot
-    idx = np.linspace(0, len(trajectory.t_s) - 1, path_waypoints).round().astype(int) if choose_branch else np.array([0])
-    Ts = np.tile(np.eye(4), (len(idx), 1, 1))
-    Ts[:, :3, :3], Ts[:, :3, 3] = trajectory.R_ee[idx], trajectory.p_ee_m[idx]
-    elbows = trajectory.p_elbow_m[idx] if elbow0 is not None else None
+    Ts, elbows, elbow0 = path_waypoints_of(trajectory, path_waypoints if choose_branch else 1, elbow_in_ik=elbow_in_ik)
     # the IK, the motion's player and the approach's are built as a job (the session's worker
     # process) while the loop keeps answering the robot: between two cycles they cost 2-3 ms
     ik, path, motion_tables, approach_player = (run_job or run_in_process)(
         "hlrobot.app.jobs:prepare_motion", robot, trajectory, Ts, q_now, p_world_elbow=elbows, elbow0=elbow0, ee_frame=ee_frame,
         extra_seeds=extra_seeds, choose_branch=choose_branch, dt_s=cycle_s, approach_tolerance_rad=approach_tolerance_rad,
+        approach=approach_cfg, qd_max_rad_s=qd_max, flange_speed_max_m_s=safety_limits.ee_speed_max_m_s,
     )
     if motion_tables is None:
         raise ExecutionError(f"{name}: the start pose of the trajectory is not reachable: {ik.message}")
-    if path is not None and (path.max_position_error_m > max_path_error_m or path.max_orientation_error_rad > max_path_error_rad):
-        raise _infeasible(name, path, model, path_waypoints)
+    if path is not None:
+        check_path_feasible(name, path, model, path_waypoints, max_path_error_m, max_path_error_rad)
     motion_player = ReferencePlayer(trajectory, motion_tables)
     # the approach starts where the arm is now: the job's (from q_now) unless the arm moved on
     # meanwhile (it holds while the job runs), then built here
@@ -131,17 +158,39 @@ def execute(
     if np.abs(q_here - q_now).max() > approach_tolerance_rad:
         approach_player = None
         if np.abs(ik.q_rad - q_here).max() > approach_tolerance_rad:
-            approach_player = ReferencePlayer(joint_approach(q_here, ik.q_rad, model.limits.qd_max_rad_s, dt_s=cycle_s))
+            approach_player = ReferencePlayer(joint_approach(
+                q_here, ik.q_rad, qd_max, dt_s=cycle_s, speed_fraction=approach_cfg.speed_fraction,
+                min_duration_s=approach_cfg.min_duration_s, model=model, flange_speed_max_m_s=safety_limits.ee_speed_max_m_s,
+            ))
     main_controller = loop.controller
     approach = None
     if approach_player is not None:
-        approach = loop.start_motion(approach_player, controller=approach_controller, settle_s=0.3, name=f"{name}/approach")
+        approach = loop.start_motion(approach_player, controller=approach_controller, settle_s=approach_cfg.settle_s, name=f"{name}/approach")
         loop.run(until_motion_done=True)
         if approach.status is not MotionStatus.COMPLETED:
             raise ExecutionError(f"{name}: approach aborted: {approach.reason}")
     motion = loop.start_motion(motion_player, controller=main_controller, settle_s=settle_s, name=name)
     loop.run(until_motion_done=True)
     return ExecutionResult(approach, motion, ik, {"q_start_rad": ik.q_rad.tolist()})
+
+
+def path_waypoints_of(trajectory: TaskTrajectory, n: int, *, elbow_in_ik: bool = True) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
+    """``n`` EE poses evenly along the trajectory (n = 1: its first) for choosing the start
+    posture: ``(T_world_ee (n x 4 x 4), elbow positions (n x 3) or None, first elbow or None)``."""
+    elbow0 = trajectory.p_elbow_m[0] if trajectory.has_elbow and elbow_in_ik else None
+    idx = np.linspace(0, len(trajectory.t_s) - 1, n).round().astype(int) if n > 1 else np.array([0])
+    Ts = np.tile(np.eye(4), (len(idx), 1, 1))
+    Ts[:, :3, :3], Ts[:, :3, 3] = trajectory.R_ee[idx], trajectory.p_ee_m[idx]
+    elbows = trajectory.p_elbow_m[idx] if elbow0 is not None else None
+    return Ts, elbows, elbow0
+
+
+def check_path_feasible(
+    name: str, path: PathIkResult, model: ArmModel, waypoints: int, max_position_error_m: float = 1e-3, max_orientation_error_rad: float = 0.01,
+) -> None:
+    """Raise :class:`InfeasiblePathError` when IK along the path missed a waypoint by more than the limits."""
+    if path.max_position_error_m > max_position_error_m or path.max_orientation_error_rad > max_orientation_error_rad:
+        raise _infeasible(name, path, model, waypoints)
 
 
 def _infeasible(name: str, path: PathIkResult, model: ArmModel, waypoints: int, margin_rad: float = IK_LIMIT_MARGIN_RAD) -> InfeasiblePathError:

@@ -1,9 +1,12 @@
 """`hlrobot experiment`: the sweep of Sec. IV — tasks x mounts x obstacle scenes on the emulator.
 
 Each task is planned once per scene for the human arm (the plan does not depend on the robot),
-then retargeted onto the LWR 4+ in each mount and executed against the emulator in lockstep
-timing (deterministic, as fast as the two processes allow). One emulator session per
-(mount, scene) pair holds that scene's obstacles, placed and scaled like the motion.
+then retargeted onto the robot in each mount and executed against its simulator in lockstep
+timing (deterministic, as fast as the two processes allow). Each cell runs in a session of its
+own, on a fresh simulated arm that starts at the cell's start posture (the IK branch that
+follows the whole mapped path, solved in a worker one cell ahead) with that scene's obstacles,
+placed and scaled like the motion: no approach from the previous cell, and a cell's result
+(its ``motion_digest``) is the same whichever cells run with it.
 
 Per cell: plan status and fPCs enrolled, the human arm's planned clearance, the robot's own
 clearance along the executed motion, EE position / orientation error (mean, max), elbow error,
@@ -25,17 +28,20 @@ from typing import Any, Callable
 
 import numpy as np
 
-from hlrobot.app.execute import ExecutionError, InfeasiblePathError
+from hlrobot.app.execute import ExecutionError, InfeasiblePathError, check_path_feasible, path_waypoints_of
 from hlrobot.app.robot_clearance import robot_clearance_m
-from hlrobot.app.assembly import isolated_config, link_settings
+from hlrobot.app.assembly import isolated_config, plugin_of
 from hlrobot.app.session import robot_session, with_simulator_timing
 from hlrobot.app.task_references import PlanningFailed, plan_task_references
 from hlrobot.config import load_app_config
 from hlrobot.config.robot import MountConfig
 from hlrobot.planning.task_setup import load_planning_inputs
+from hlrobot.runtime.worker import Worker
 
 #: the figures the paper reports for its experiment (Sec. IV)
 PAPER = {"ee_position_error_mean_m": 5e-2, "ee_orientation_error_mean_rad": 1e-1, "speed_peaks": 1}
+#: EE poses along a cell's path its start posture must follow (as :func:`hlrobot.app.execute.execute`)
+PATH_WAYPOINTS = 12
 
 
 @dataclass
@@ -89,15 +95,21 @@ def _paper_check(m: dict) -> dict:
     }
 
 
-def run_experiment(opts: ExperimentOptions, progress: Callable[[int, int, Cell], None] | None = None) -> dict[str, Any]:
-    base = with_simulator_timing(load_app_config(opts.config), opts.timing)
-    inputs = load_planning_inputs(base)
-    cells = [Cell(t, m, s) for m in opts.mounts for s in opts.scenes for t in opts.tasks]
-    total, done = len(cells), 0
-    figures: dict[tuple[str, str], dict[str, str]] = {}
-    if opts.figures_dir is not None:
-        Path(opts.figures_dir).mkdir(parents=True, exist_ok=True)
-    t0 = time.monotonic()
+@dataclass
+class _Group:
+    """One (mount, scene) pair: its config, the robot model, the planned references, the scene."""
+
+    mount: str
+    scene: str
+    cfg: Any
+    robot: Any
+    refs: dict
+    world: list
+    cells: list
+
+
+def _plan_groups(opts: ExperimentOptions, base: Any, inputs: Any, cells: list) -> list[_Group]:
+    groups = []
     for mount in opts.mounts:
         cfg = dataclasses.replace(base, robot=dataclasses.replace(base.robot, mount=MountConfig(preset=mount, **MountConfig.PRESETS[mount])))
         robot = cfg.robot.build_model()
@@ -110,42 +122,81 @@ def run_experiment(opts: ExperimentOptions, progress: Callable[[int, int, Cell],
                     c.plan = refs[c.task].summary["plan"]
                 except PlanningFailed as exc:
                     c.status, c.detail = "plan failed", str(exc)
-            if not refs:
-                done += len(group)
-                continue
-            world = next(iter(refs.values())).obstacles_world
-            cfg_s = isolated_config(cfg, scene=list(world))
-            # on the bus like every command that moves the robot (e-stop, re-arm, state lines)
-            with robot_session(cfg_s, with_sim=True, bus=cfg_s.bus.enabled, events_prefix="hlrobot experiment") as s:
-                for c in group:
-                    if c.task not in refs:
-                        continue
-                    tc = time.monotonic()
+            world = list(next(iter(refs.values())).obstacles_world) if refs else []
+            groups.append(_Group(mount, scene, cfg, robot, refs, world, group))
+    return groups
+
+
+def _start_posture_job(worker: Worker, g: _Group, cell: Cell) -> Any:
+    """Submit the IK of a cell's start posture (the branch that follows its whole path, seeded
+    with where the simulated arm starts and the mount's ready posture): the job
+    :func:`hlrobot.app.execute.execute` runs before an approach, here for a fresh arm."""
+    cfg = g.cfg
+    ready = cfg.robot.description().mount_defaults(cfg.robot.mount.preset).ready_posture_rad
+    q0 = plugin_of(cfg).initial_posture_rad(cfg.driver.settings)
+    q0 = ready if q0 is None else q0
+    if q0 is None:
+        raise ValueError(f"experiment: the driver kind {cfg.driver.kind!r} names no initial posture and mount {g.mount!r} no ready posture")
+    Ts, elbows, elbow0 = path_waypoints_of(g.refs[cell.task].trajectory, PATH_WAYPOINTS)
+    return worker.submit(
+        "hlrobot.app.jobs:start_posture", cfg.robot, Ts, np.asarray(q0, float), p_world_elbow=elbows, elbow0=elbow0,
+        ee_frame=cfg.robot.ee_frame, extra_seeds=[] if ready is None else [np.asarray(ready, float)], choose_branch=True,
+    )
+
+
+def run_experiment(opts: ExperimentOptions, progress: Callable[[int, int, Cell], None] | None = None) -> dict[str, Any]:
+    base = with_simulator_timing(load_app_config(opts.config), opts.timing)
+    inputs = load_planning_inputs(base)
+    cells = [Cell(t, m, s) for m in opts.mounts for s in opts.scenes for t in opts.tasks]
+    total, done = len(cells), 0
+    figures: dict[tuple[str, str], dict[str, str]] = {}
+    if opts.figures_dir is not None:
+        Path(opts.figures_dir).mkdir(parents=True, exist_ok=True)
+    t0 = time.monotonic()
+    groups = _plan_groups(opts, base, inputs, cells)
+    done = sum(1 for c in cells if c.status == "plan failed")
+    runnable = [(g, c) for g in groups for c in g.cells if c.task in g.refs]
+    # each cell runs on a fresh simulated arm that starts at the cell's start posture: no approach
+    # from the previous cell (they were 2/3 of the sweep's robot time), and a cell's result does
+    # not depend on which cells ran before it. The start postures are solved one cell ahead, in a
+    # worker beside the running cell
+    with Worker.start() as ik_worker:
+        job = _start_posture_job(ik_worker, *runnable[0]) if runnable else None
+        for i, (g, c) in enumerate(runnable):
+            ik, path = job.result()
+            job = _start_posture_job(ik_worker, *runnable[i + 1]) if i + 1 < len(runnable) else None
+            tc = time.monotonic()
+            ref = g.refs[c.task]
+            try:
+                if not ik.success:
+                    raise ExecutionError(f"{c.task}: the start pose of the trajectory is not reachable: {ik.message}")
+                check_path_feasible(c.task, path, g.robot, PATH_WAYPOINTS)
+                cfg_c = isolated_config(g.cfg, scene=g.world, q_initial_rad=ik.q_rad)
+                # on the bus like every command that moves the robot (e-stop, re-arm, state lines)
+                with robot_session(cfg_c, with_sim=True, bus=cfg_c.bus.enabled, events_prefix="hlrobot experiment") as s:
+                    res = s.execute(ref.trajectory, settle_s=opts.settle_s, name=c.task, obstacles=g.world, plan_summary=ref.summary,
+                                    choose_branch=False)
+                    c.status = res.motion.status.value
+                    c.detail = res.motion.reason
+                    c.motion_digest = res.motion.recorder.digest()
                     try:
-                        if s.loop.watchdog.tripped:  # a previous cell left a trip: re-arm (and re-enter command mode)
-                            _recover(s)
-                        res = s.execute(refs[c.task].trajectory, settle_s=opts.settle_s, name=c.task, obstacles=world, plan_summary=refs[c.task].summary)
-                        c.status = res.motion.status.value
-                        c.detail = res.motion.reason
-                        c.motion_digest = res.motion.recorder.digest()
-                        try:
-                            c.metrics = res.motion.metrics().to_dict()
-                        except ValueError as exc:  # aborted within its first cycles: nothing to measure
-                            c.detail += f" (no metrics: {exc})"
-                        if res.motion.recorder.n:
-                            c.robot_clearance_m = robot_clearance_m(robot, res.motion.recorder.arrays()["q_rad"][::10], world)
-                        if opts.figures_dir is not None and c.status == "completed" and figure_case(c.task, scene) and (c.task, scene) not in figures:
-                            figures[(c.task, scene)] = _paper_figures(opts.figures_dir, c, res.motion.recorder.arrays(), refs[c.task], robot, scene, inputs)
-                        # the paper's figures are about whole motions: judged on completed ones only
-                        c.paper_figures_met = _paper_check(c.metrics) if c.status == "completed" else {}
-                    except InfeasiblePathError as exc:  # refused before moving
-                        c.status, c.detail = "infeasible", str(exc)
-                    except ExecutionError as exc:
-                        c.status, c.detail = "not executable", str(exc)
-                    c.wall_s = time.monotonic() - tc
-                    done += 1
-                    if progress:
-                        progress(done, total, c)
+                        c.metrics = res.motion.metrics().to_dict()
+                    except ValueError as exc:  # aborted within its first cycles: nothing to measure
+                        c.detail += f" (no metrics: {exc})"
+                    if res.motion.recorder.n:
+                        c.robot_clearance_m = robot_clearance_m(g.robot, res.motion.recorder.arrays()["q_rad"][::10], g.world)
+                    if opts.figures_dir is not None and c.status == "completed" and figure_case(c.task, g.scene) and (c.task, g.scene) not in figures:
+                        figures[(c.task, g.scene)] = _paper_figures(opts.figures_dir, c, res.motion.recorder.arrays(), ref, g.robot, g.scene, inputs)
+                    # the paper's figures are about whole motions: judged on completed ones only
+                    c.paper_figures_met = _paper_check(c.metrics) if c.status == "completed" else {}
+            except InfeasiblePathError as exc:  # refused before moving
+                c.status, c.detail = "infeasible", str(exc)
+            except ExecutionError as exc:
+                c.status, c.detail = "not executable", str(exc)
+            c.wall_s = time.monotonic() - tc
+            done += 1
+            if progress:
+                progress(done, total, c)
     rows = [c.to_dict() for c in cells]
     executed = [c for c in cells if c.metrics]
     return {
@@ -184,14 +235,6 @@ def _paper_figures(folder: Path, c: Cell, rec: dict, refs: Any, robot: Any, scen
             labels=[f"t = {t:.1f} s" for t in times],
         ))
     return out
-
-
-def _recover(s) -> None:
-    loop = s.loop
-    if loop.state.mode.name != "COMMAND":
-        loop.deactivate()
-        loop.activate(link_settings(s.runtime.config).activate_timeout_s)
-    loop.rearm()
 
 
 def format_table(report: dict) -> str:

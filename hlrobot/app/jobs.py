@@ -7,12 +7,14 @@ also plain functions: calling one in this process gives the same result bit for 
 
 from __future__ import annotations
 
+import math
 import pickle
 from typing import Any, Callable
 
 import numpy as np
 
 from hlrobot.config.app import AppConfig
+from hlrobot.config.controller import ApproachConfig
 from hlrobot.config.robot import RobotConfig
 from hlrobot.model.arm_model import ArmModel
 
@@ -64,14 +66,16 @@ def start_posture(
 def prepare_motion(
     robot: RobotConfig, trajectory: Any, T_world_ee: np.ndarray, q_now: np.ndarray, *, p_world_elbow: np.ndarray | None,
     elbow0: np.ndarray | None, ee_frame: str, extra_seeds: list[np.ndarray] | None, choose_branch: bool, dt_s: float,
-    approach_tolerance_rad: float,
+    approach_tolerance_rad: float, approach: ApproachConfig | None = None, qd_max_rad_s: np.ndarray | None = None,
+    flange_speed_max_m_s: float = math.inf,
 ):
     """Everything :func:`hlrobot.app.execute.execute` needs before the arm moves, built here rather
     than between two cycles of the loop (the motion's player alone took 1.2-1.6 ms there, the
     approach another 0.5-1 ms: two to three unanswered measurements per motion in realtime):
     the start posture (:func:`start_posture`), the motion's player tables (the trajectory itself is
     not sent back: the caller has it), and the approach's player from ``q_now`` (None when the arm
-    is within ``approach_tolerance_rad`` of the start).
+    is within ``approach_tolerance_rad`` of the start; its speed: ``approach`` x the tighter of the
+    arm's and ``qd_max_rad_s`` joint speed limits and x ``flange_speed_max_m_s``).
     Returns ``(IkResult, PathIkResult | None, PlayerTables | None, ReferencePlayer | None)``;
     tables and player are None when the IK failed."""
     from hlrobot.app.execute import joint_approach
@@ -81,10 +85,15 @@ def prepare_motion(
                              extra_seeds=extra_seeds, choose_branch=choose_branch)
     if not ik.success:
         return ik, path, None, None
-    approach = None
     if np.abs(ik.q_rad - q_now).max() > approach_tolerance_rad:
-        approach = ReferencePlayer(joint_approach(q_now, ik.q_rad, robot_model(robot).limits.qd_max_rad_s, dt_s=dt_s))
-    return ik, path, ReferencePlayer.tables(trajectory), approach
+        a, model = approach or ApproachConfig(), robot_model(robot)
+        qd_max = model.limits.qd_max_rad_s if qd_max_rad_s is None else np.minimum(model.limits.qd_max_rad_s, qd_max_rad_s)
+        approach_player = ReferencePlayer(joint_approach(
+            q_now, ik.q_rad, qd_max, dt_s=dt_s, speed_fraction=a.speed_fraction, min_duration_s=a.min_duration_s, model=model,
+            flange_speed_max_m_s=flange_speed_max_m_s,
+        ))
+        return ik, path, ReferencePlayer.tables(trajectory), approach_player
+    return ik, path, ReferencePlayer.tables(trajectory), None
 
 
 def standard_motion(robot: RobotConfig, q_rad: np.ndarray, reverse: bool, ee_frame: str):

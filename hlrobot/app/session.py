@@ -134,6 +134,7 @@ class Session:
             publish_plan(self.bus.telemetry, kwargs.get("name", "motion"), plan_summary or {}, trajectory, list(obstacles))
         kwargs.setdefault("extra_seeds", self.ik_seeds)
         kwargs.setdefault("ee_frame", cfg.robot.ee_frame)
+        kwargs.setdefault("approach", cfg.controller.approach)
         return execute(self.loop, trajectory, self.approach_controller, robot=cfg.robot, run_job=self.run_job, **kwargs)
 
     @property

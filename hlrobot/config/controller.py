@@ -62,7 +62,22 @@ class JointImpedanceConfig:
 
 
 @dataclass(frozen=True, kw_only=True)
+class ApproachConfig:
+    """The joint motion that brings the arm to a motion's start posture (minimum jerk, tracked by
+    the joint impedance controller): as long as its slowest joint needs at ``speed_fraction``."""
+
+    speed_fraction: float = param(
+        0.5, lo=0.0, lo_open=True, hi=1.0,
+        doc="peak joint speed of the approach as a fraction of each joint's speed limit (the safety filter's limits apply on "
+        "top). 0.2 made the approaches of `hlrobot experiment` 11.6 s of robot time on average, 3.5x its motions",
+    )
+    min_duration_s: float = param(1.0, lo=0.1, hi=60.0, unit="s", doc="shortest approach, however small the step")
+    settle_s: float = param(0.3, lo=0.0, hi=10.0, unit="s", doc="holding the start posture before the motion begins")
+
+
+@dataclass(frozen=True, kw_only=True)
 class ControllerConfig:
     kind: Literal["cartesian_elbow", "joint_impedance", "joint_hold"] = "cartesian_elbow"
     cartesian_elbow: CartesianElbowConfig | None = None
     joint_impedance: JointImpedanceConfig = param(JointImpedanceConfig())
+    approach: ApproachConfig = param(ApproachConfig())

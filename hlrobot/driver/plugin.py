@@ -112,9 +112,10 @@ class DriverPlugin(ABC):
         simulator's stall limit); unchanged by default."""
         return settings
 
-    def isolated(self, settings: Any, *, scene: Sequence[Any] | None = None) -> Any:
-        """``settings`` for a session of its own: free ports on both sides, and ``scene`` (world-
-        frame obstacles) in the simulator when given, so runs side by side do not meet."""
+    def isolated(self, settings: Any, *, scene: Sequence[Any] | None = None, q_initial_rad: Sequence[float] | None = None) -> Any:
+        """``settings`` for a session of its own: free ports on both sides, ``scene`` (world-
+        frame obstacles) in the simulator when given, so runs side by side do not meet, and the
+        simulated arm starting at ``q_initial_rad`` when given."""
         raise self._no_simulator("isolate a simulated session")
 
     def start_simulator(

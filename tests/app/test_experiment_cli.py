@@ -31,9 +31,30 @@ def test_experiment_runs_a_cell_and_reports_its_motion_digest(tmp_path):
     assert "1/1 cells completed" in r.stdout
 
 
+@pytest.mark.timeout(300)
+def test_a_cell_gives_the_same_motion_whichever_cells_run_with_it(tmp_path):
+    """Each cell starts on a fresh simulated arm at its own start posture: T2 run after T1 and
+    T2 run alone are the same motion, bit for bit (lockstep)."""
+    from conftest import free_port_sim_config
+
+    cfg = str(free_port_sim_config(tmp_path))
+    digests = []
+    for tasks in ("T1,T2", "T2"):
+        out = tmp_path / f"exp_{tasks.replace(',', '_')}.json"
+        r = subprocess.run(
+            [sys.executable, "-m", "hlrobot", "experiment", "--config", cfg, "--tasks", tasks, "--mounts", "industrial", "--obstacles", "none", "--json", str(out)],
+            cwd=REPO, capture_output=True, text=True, timeout=290,
+        )
+        assert r.returncode == 0, r.stderr[-3000:]
+        cells = {c["task"]: c for c in json.loads(out.read_text())["cells"]}
+        assert cells["T2"]["status"] == "completed"
+        digests.append(cells["T2"]["motion_digest"])
+    assert digests[0] == digests[1]
+
+
 @pytest.mark.timeout(600)
 def test_the_readme_s_experiment_table_is_what_the_command_writes(tmp_path):
-    """The whole sweep (16 cells, ~75 s) through `--readme` on a copy of the README: the table
+    """The whole sweep (16 cells, ~50 s) through `--readme` on a copy of the README: the table
     must come out as the README has it (the lockstep emulator makes every cell deterministic);
     only the wall time may differ."""
     from hlrobot.app.experiment import README_BEGIN, README_END

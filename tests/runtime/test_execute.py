@@ -47,6 +47,21 @@ def test_joint_approach_respects_the_speed_fraction():
     np.testing.assert_allclose(js.q_rad[-1], 1.0)
 
 
+def test_joint_approach_keeps_the_flange_under_its_speed_limit():
+    """The flange speed along the approach (finite differences of FK) peaks at speed_fraction x
+    the safety filter's limit when that, not a joint, is what bounds the approach."""
+    arm = lwr4_model("anthropomorphic")
+    q1 = Q0 + np.array([1.0, -0.5, 0.3, 0.8, 0.2, 0.1, 0.5])
+    fast = joint_approach(Q0, q1, arm.limits.qd_max_rad_s, speed_fraction=0.5)
+    js = joint_approach(Q0, q1, arm.limits.qd_max_rad_s, speed_fraction=0.5, model=arm, flange_speed_max_m_s=0.4)
+    p = np.array([arm.fk(q, "flange")[:3, 3] for q in js.q_rad[::5]])
+    v = np.linalg.norm(np.diff(p, axis=0), axis=1) / (5 * 0.001)
+    assert js.meta["duration_s"] > fast.meta["duration_s"]
+    assert 0.19 < v.max() <= 0.5 * 0.4 + 1e-3
+    with pytest.raises(ValueError, match="speed_fraction"):
+        joint_approach(Q0, q1, arm.limits.qd_max_rad_s, speed_fraction=0.0)
+
+
 def test_an_unreachable_start_is_an_execution_error():
     loop, arm = _loop()
     T = arm.fk(np.zeros(7), "flange")
