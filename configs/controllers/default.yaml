@@ -13,3 +13,9 @@ cartesian_elbow:
   joint_limit_stiffness_nm_rad: 60.0
   joint_limit_damping_nms_rad: 5.0
   feedforward: true
+# the joint motion to a motion's start posture (hlrobot/app/execute.py): its peak speed is this
+# fraction of the safety filter's joint speed limits and of its flange speed limit
+approach:
+  speed_fraction: 0.5
+  min_duration_s: 1.0
+  settle_s: 0.3
