@@ -3,7 +3,10 @@
 # joint convention (see the mapping and its plausibility check there).
 # Durations: the paper gives none. 3.0 s keeps the robot's EE below 1 m/s (the safety
 # section's ee_speed_max_m_s) on all four tasks once the hand path is scaled by L_r/L_h = 1.33
-# (2.0 s gives 1.1 m/s on T.1 around the obstacles and 1.4 m/s on T.4).
+# (2.0 s gives 1.1 m/s on T.1 around the obstacles and 1.4 m/s on T.4). T.4 gets 4.5 s: in the
+# anthropomorphic mount its mapped path needs the LWR's A3 (E1) at 100 % of the safety filter's
+# speed limit at 3.0 s (the self-feeding motion folds the elbow fully, which the robot's
+# redundancy turns into fast E1 motion), and 1.5 x the time brings that to ~2/3.
 angles_convention: paper_table1
 tasks:
   T1:
@@ -25,7 +28,7 @@ tasks:
     description: "reaching movement towards the face (self-feeding)"
     q0_rad: [-0.28, -0.86, -0.92, 0.86, -1.52, -0.12, 0.77]
     q_fin_rad: [0.65, -0.78, -0.12, 2.18, -1.52, 0.57, 0.59]
-    duration_s: 3.0
+    duration_s: 4.5
 scenes:
   none: []
   # The two obstacles of Sec. IV ("two obstacles on the table (20x30 cm cylinder - height equal

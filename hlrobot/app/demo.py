@@ -37,7 +37,8 @@ TARGETS = {
 class DemoOptions:
     config: Path = Path("configs/sim.yaml")
     task: str = "T1"
-    scene: str = "paper"
+    #: the experiment's obstacle scene: the paper's two obstacles placed as its Fig. 5 suggests
+    scene: str = "fig5"
     out_dir: Path = Path("out/demo")
     timing: str | None = None
     plots: bool = True

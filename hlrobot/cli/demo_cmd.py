@@ -22,7 +22,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     add_robot_arguments(p)
     p.add_argument("--task", default="T1", help="task of the config's tasks file (default T1)")
-    p.add_argument("--obstacles", default="paper", help="obstacle scene (default: paper)")
+    p.add_argument("--obstacles", default="fig5", help="obstacle scene of the tasks file (default: fig5, the paper's two obstacles placed as its Fig. 5 suggests, as the experiment runs them; paper: hlrobot's first placement)")
     p.add_argument("--out", type=Path, default=Path("out/demo"), help="output folder for demo.json and figures (default out/demo)")
     p.add_argument(
         "--timing", choices=["lockstep", "realtime"], default="lockstep",

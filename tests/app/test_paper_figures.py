@@ -45,12 +45,12 @@ def test_experiment_writes_fig4_and_the_snapshot_strip_of_an_executed_cell(tmp_p
     out = tmp_path / "figs"
     r = subprocess.run(
         [sys.executable, "-m", "hlrobot", "experiment", "--config", str(free_port_sim_config(tmp_path)), "--tasks", "T1", "--mounts", "anthropomorphic",
-         "--obstacles", "paper", "--figures", str(out)], cwd=REPO, capture_output=True, text=True, timeout=290,
+         "--obstacles", "fig5", "--figures", str(out)], cwd=REPO, capture_output=True, text=True, timeout=290,
     )
     assert r.returncode == 0, r.stderr[-3000:]
-    assert sorted(p.name for p in out.iterdir()) == ["fig4_T1_paper.png", "fig5_T1_paper.png"]
-    assert f"figures of T1/paper: {out / 'fig4_T1_paper.png'}, {out / 'fig5_T1_paper.png'}" in r.stdout
-    strip = mpimg.imread(out / "fig5_T1_paper.png")[..., :3]
+    assert sorted(p.name for p in out.iterdir()) == ["fig4_T1_fig5.png", "fig5_T1_fig5.png"]
+    assert f"figures of T1/fig5: {out / 'fig4_T1_fig5.png'}, {out / 'fig5_T1_fig5.png'}" in r.stdout
+    strip = mpimg.imread(out / "fig5_T1_fig5.png")[..., :3]
     hsv = mcolors.rgb_to_hsv(strip)
     orange = (np.abs(hsv[..., 0] - 33 / 360) < 0.04) & (hsv[..., 1] > 0.6) & (hsv[..., 2] > 0.5)
     blue = (np.abs(hsv[..., 0] - 226 / 360) < 0.05) & (hsv[..., 1] > 0.5)

@@ -1,6 +1,6 @@
 """``hlrobot view`` in a real browser: headless Chromium (Debian's package; .ci/run installs it,
 driven over the DevTools protocol: tests/view/browser_page.py)
-opens the page while `serve` runs T1 around the paper's obstacles on the emulator, and the
+opens the page while `serve` runs T1 around the paper's obstacles (fig5) on the emulator, and the
 screenshot shows the robot, both obstacles, the elbow reference and the executed path, each in
 its documented colour (hlrobot.view.scene.COLORS)."""
 
@@ -100,7 +100,7 @@ def test_the_view_shows_robot_references_path_and_obstacles_in_a_browser(tmp_pat
             lines = Lines(view)
             url = lines.wait_for("hlrobot view: http://", 60.0).split()[2]
             lines.wait_for("drawing the robot", 30.0)
-            run.tool.declare_publisher("hlrobot/lwr/cmd/goal").put(encode("goal", {"task": "T1", "obstacles": "paper"}))
+            run.tool.declare_publisher("hlrobot/lwr/cmd/goal").put(encode("goal", {"task": "T1", "obstacles": "fig5"}))
             done = results.wait_for(lambda k, b: "request" in b, timeout_s=240.0)[1]
             assert done["ok"], done
             assert "2 obstacles" in lines.wait_for("plan 'T1'", 10.0)

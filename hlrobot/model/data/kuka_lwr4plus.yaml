@@ -141,10 +141,10 @@ mounts:
       2.6 mm with A4 at its limit).
   anthropomorphic:
     ready_posture_rad: [0.3, 0.7, 0.2, -1.0, 0.1, 0.5, 0.0]
-    human_shoulder_offset_m: [0.0, 0.0, 0.0]
+    human_shoulder_offset_m: [-0.092, 0.058, 0.205]
     provenance: |
-      On the robot's shoulder (the robot arm is the human arm). The tool's best offset there,
-      (-0.092, 0.058, 0.205), makes T.4's path reachable (on the shoulder it misses by 191 mm, A3
-      at its limit), but executed, T.4 then needs E1 at 100.1 % of the safety filter's speed
-      limit (80 % of the datasheet) and is stopped by a safety hold, while on the shoulder it is
-      refused before the arm moves: the safer of the two failures is kept.
+      Offset chosen by tools/shoulder_placement.py (as for industrial): on the robot's own
+      shoulder T.4's path misses by 191 mm (A3 at its limit: the hand comes closer to the
+      shoulder than the robot's elbow folds); here all 8 paths are reachable. At Table I's
+      3.0 s T.4 then needed E1 at 100.1 % of the safety filter's speed limit (a safety hold);
+      with T.4 at 4.5 s (configs/tasks/paper.yaml) all 8 cells complete (2026-12-17).
