@@ -148,7 +148,7 @@ def run_experiment(opts: ExperimentOptions, progress: Callable[[int, int, Cell],
     base = with_simulator_timing(load_app_config(opts.config), opts.timing)
     inputs = load_planning_inputs(base)
     cells = [Cell(t, m, s) for m in opts.mounts for s in opts.scenes for t in opts.tasks]
-    total, done = len(cells), 0
+    total = len(cells)
     figures: dict[tuple[str, str], dict[str, str]] = {}
     if opts.figures_dir is not None:
         Path(opts.figures_dir).mkdir(parents=True, exist_ok=True)
