@@ -60,6 +60,18 @@ def lowpass(x: np.ndarray, dt_s: float, cutoff_hz: float = 10.0) -> np.ndarray:
     return filtfilt(b, a, x, axis=0)
 
 
+def _on_cycle_grid(t: np.ndarray, x: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """``x`` (N, d) sampled at cycle-snapped times ``t``, linearly interpolated onto every cycle from t[0] to t[-1]."""
+    k = np.round((t - t[0]) / dt).astype(np.int64)
+    if k.size and k[-1] == k.size - 1 and np.all(np.diff(k) == 1):
+        return t, x  # every cycle present (lockstep, and most realtime runs)
+    keep = np.concatenate([[True], np.diff(k) > 0])  # a repeated timestamp: its first sample
+    k, x = k[keep], x[keep]
+    grid = np.arange(int(k[-1]) + 1)
+    xs = np.stack([np.interp(grid, k, x[:, i]) for i in range(x.shape[1])], axis=1)
+    return t[0] + dt * grid, xs
+
+
 def compute_run_metrics(rec: dict[str, np.ndarray], t_motion_end_s: float | None = None) -> RunMetrics:
     """Metrics from :meth:`MotionRecorder.arrays`. ``t_motion_end_s`` limits the smoothness
     metrics to the reference motion (excluding the settle time after it)."""
@@ -78,13 +90,17 @@ def compute_run_metrics(rec: dict[str, np.ndarray], t_motion_end_s: float | None
     has_elbow = rec["has_elbow_ref"]
     e_elbow = np.linalg.norm(rec["p_elbow_ref"] - rec["p_elbow"], axis=1)[has_elbow]
     moving = t <= (t_motion_end_s if t_motion_end_s is not None else t[-1])
-    t_m = t[moving]
-    raw_speed = np.linalg.norm(np.gradient(rec["p_ee"][moving], dt, axis=0), axis=1)
-    p = lowpass(rec["p_ee"][moving], dt)  # the jerk and SPARC compare with the (filtered) human recordings
+    # on the robot's cycle grid: a measurement the runtime never saw (realtime: lost or late)
+    # leaves a 2-cycle step, which a per-sample difference over dt turns into a speed spike
+    # (a false extra peak); positions are interpolated onto the full grid (a no-op in lockstep)
+    t_m, p_ee = _on_cycle_grid(t[moving], rec["p_ee"][moving], dt)
+    _, p_ee_ref = _on_cycle_grid(t[moving], rec["p_ee_ref"][moving], dt)
+    raw_speed = np.linalg.norm(np.gradient(p_ee, dt, axis=0), axis=1)
+    p = lowpass(p_ee, dt)  # the jerk and SPARC compare with the (filtered) human recordings
     speed = np.linalg.norm(np.gradient(p, dt, axis=0), axis=1)
     ref_speed = np.linalg.norm(rec["v_ee_ref"][moving, :3], axis=1)
     dj = dimensionless_jerk(t_m, p)
-    dj_ref = dimensionless_jerk(t_m, rec["p_ee_ref"][moving])
+    dj_ref = dimensionless_jerk(t_m, p_ee_ref)
     comp = rec["compute_ns"] / 1e3
     return RunMetrics(
         cycles=int(n),

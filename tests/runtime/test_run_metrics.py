@@ -46,3 +46,23 @@ def test_a_ripple_below_the_prominence_threshold_does_not_count():
     # 2 um at 25 Hz: 0.3 mm/s of ripple speed, far below 5 % of the 0.28 m/s peak
     m = compute_run_metrics(_recording(ripple_m=2e-6))
     assert SPEED_PEAK_PROMINENCE == 0.05 and m.ee_speed_peaks == 1
+
+
+@pytest.mark.parametrize("lost", [[700], [700, 701, 702], [300, 1100, 1500]])
+def test_measurements_the_runtime_never_saw_do_not_make_speed_peaks(lost):
+    # realtime: a lost or late measurement leaves a 2-cycle step in the record; a difference
+    # over one cycle would double the speed there (0.28 -> 0.56 m/s, a false second peak)
+    full = _recording()
+    keep = np.ones(full["t_s"].size, dtype=bool)
+    keep[lost] = False
+    rec = {k: (v[keep] if isinstance(v, np.ndarray) and v.shape[:1] == keep.shape else v) for k, v in full.items()}
+    m, m_full = compute_run_metrics(rec), compute_run_metrics(full)
+    assert m.ee_speed_peaks == 1 and m.ee_reference_speed_peaks == 1
+    assert m.ee_peak_speed_m_s == pytest.approx(m_full.ee_peak_speed_m_s, rel=1e-4)
+    assert m.ee_dimensionless_jerk == pytest.approx(m_full.ee_dimensionless_jerk, rel=0.05)
+
+
+def test_a_complete_record_is_used_as_it_is():
+    full = _recording()
+    a, b = compute_run_metrics(full), compute_run_metrics({k: (v.copy() if isinstance(v, np.ndarray) else v) for k, v in full.items()})
+    assert a == b
