@@ -42,7 +42,7 @@ class EmulatorPlugin(FriPlugin):
 
     def simulator(self, settings: EmulatorSettings) -> SimulatedClock:  # type: ignore[override]
         sim = settings.simulator
-        return SimulatedClock(timing=sim.timing, stall_timeout_s=sim.lockstep_answer_timeout_s, cpu_affinity=sim.cpu_affinity)
+        return SimulatedClock(timing=sim.timing, stall_timeout_s=sim.lockstep_answer_timeout_s, cpu_affinity=sim.cpu_affinity, paced_link=True)
 
     def with_timing(self, settings: EmulatorSettings, timing: str) -> EmulatorSettings:  # type: ignore[override]
         sim = dataclasses.replace(settings.simulator, timing=timing)

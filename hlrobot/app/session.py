@@ -90,9 +90,7 @@ class Session:
         if self.worker is None:
             return run_in_process(target, *args, **kwargs)
         limit = self.runtime.config.runtime.job_timeout_s
-        if self._warm_up is not None:
-            warm, self._warm_up = self._warm_up, None
-            self._wait_for(warm, "hlrobot.app.jobs:warm_up", limit)
+        self.wait_warm_up()
         if self.placement is not None:
             self.placement.choose()  # beside the loop when someone else keeps the other CPUs busy
         job = self.worker.submit(target, *args, **kwargs)
@@ -101,6 +99,12 @@ class Session:
         finally:
             if len(self.job_log) < 10_000:
                 self.job_log.append((target, job.elapsed_s))
+
+    def wait_warm_up(self) -> None:
+        """Let the worker's warm-up (imports, the robot model) finish while the loop answers."""
+        if self.worker is not None and self._warm_up is not None:
+            warm, self._warm_up = self._warm_up, None
+            self._wait_for(warm, "hlrobot.app.jobs:warm_up", self.runtime.config.runtime.job_timeout_s)
 
     def _wait_for(self, job: Any, target: str, limit_s: float) -> Any:
         """The job's result; a hung worker is killed after ``limit_s`` and named in the error."""

@@ -25,10 +25,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--obstacles", default="fig5", help="obstacle scene of the tasks file (default: fig5, the paper's two obstacles placed as its Fig. 5 suggests, as the experiment runs them; paper: hlrobot's first placement)")
     p.add_argument("--out", type=Path, default=Path("out/demo"), help="output folder for demo.json and figures (default out/demo)")
     p.add_argument(
-        "--timing", choices=["lockstep", "realtime"], default="lockstep",
-        help="emulator timing (default lockstep: the same FRI exchange in simulated time, each cycle waits for the runtime's "
-        "answer, so the result does not depend on this host's load; realtime: the emulator keeps a wall-clock 1 kHz "
-        "like the KRC, which needs a host that holds it, see `hlrobot bench loop`)",
+        "--timing", choices=["auto", "lockstep", "realtime"], default="auto",
+        help="emulator timing (default auto: realtime when a 3 s link check in command mode shows this host answering "
+        ">= 0.999 of the measurements, else lockstep, and the demo says which and why; a realtime run that loses the pace "
+        "mid-run is run again in lockstep; the in-process Panda runs lockstep; realtime: the emulator keeps a "
+        "wall-clock 1 kHz like the KRC, which needs a host that holds it, see `hlrobot bench loop`; lockstep: the same "
+        "FRI exchange in simulated time, each cycle waits for the runtime's answer, so the result -- its motion digest "
+        "included -- does not depend on this host's load)",
     )
     p.add_argument("--quick", action="store_true", help="shorter run for tests: no settle time, no figures")
     p.add_argument("--no-plots", action="store_true", help="skip the figures")
@@ -54,6 +57,8 @@ def _run(args: argparse.Namespace) -> int:
     print("\nmetrics of the executed motion:")
     print(format_metrics(RunMetrics(**result["metrics"])))
     krc = result["link"].get("krc") or {}
+    print(f"  {'simulator timing':<32}  {result.get('simulator_timing')}"
+          + (f" (link check: {result['link_check']['reason']})" if result.get("link_check") else ""))
     print(f"  {'link (KRC report at the end)':<32}  quality {krc.get('quality')}, answer rate {krc.get('answer_rate')}")
     print(f"  {'planning time':<32}  {result['plan']['solve_time_s']:.2f} s ({result['plan']['components_enrolled']} fPCs)")
     clearance = result["robot_clearance_m"]

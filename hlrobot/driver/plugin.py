@@ -48,6 +48,10 @@ class SimulatedClock:
     """in lockstep, the one wall-clock limit: longest the simulator waits for an answer [s]"""
     cpu_affinity: tuple[int, ...] | None
     """CPUs the simulator pins itself to (None: the session decides)"""
+    paced_link: bool = False
+    """the simulator is a separate robot controller that keeps its own cycle over the robot's link
+    and counts the answers it missed (the FRI emulator): only then can realtime fail on the host's
+    pace, and a link check (`hlrobot.app.link_check`) measure it"""
 
 
 class SimulatorProcess(Protocol):
