@@ -190,3 +190,34 @@ def test_joint_limits_are_added_when_a_solve_leaves_them(arm, basis):
     assert (q >= lo).all() and (q <= hi).all()
     assert rep.endpoint_error_rad < 1e-3
 
+
+
+def test_a_warm_round_never_ends_above_its_start(arm, basis, obstacles):
+    # the start of a warm round is the previous optimum: a solve that ends above it is replaced
+    # by it (feasible, same cost), a better one is kept, an infeasible start keeps the solve
+    res = plan_task(TASK, obstacles, basis, arm, FAST, LINKS)
+    k = next(i for i, r in enumerate(res.rounds) if r.warm_start == "previous")
+    param = fpc_parameterization(basis, res.rounds[k].n_components).with_rest(RestBoundary(basis.space, FAST.rest_blend))
+    settings = AvoidanceSettings(FAST.rho, FAST.clearance_margin_m, FAST.softmin_temperature_m, FAST.potential_floor_m, FAST.n_samples)
+    problem = AvoidanceProblem(param, ArmClearance(arm, LINKS, obstacles), Q0, QF, settings)
+    start = np.concatenate([res.rounds[k - 1].solve.x, np.zeros(7)])
+    r0 = problem.evaluate(start).cost
+    done = res.rounds[k].solve
+    worse = dataclasses.replace(done, residual=r0 * 2.0 + 1.0, x=done.x + 0.1)
+    kept = interior_point.keep_start_if_worse(problem, start, worse, FAST.clearance_margin_m, 1e-6)
+    np.testing.assert_array_equal(kept.x, start)
+    assert kept.residual == pytest.approx(r0) and "kept the start" in kept.message
+    better = dataclasses.replace(done, residual=r0 * 0.5)
+    assert interior_point.keep_start_if_worse(problem, start, better, FAST.clearance_margin_m, 1e-6) is better
+    inside = np.concatenate([plan_point_to_point(basis, Q0, QF, 2.0).q_bar_rad, np.zeros(7 * res.rounds[k].n_components)])
+    assert problem.evaluate(inside).constraint.min() < FAST.clearance_margin_m  # a start through the can
+    assert interior_point.keep_start_if_worse(problem, inside, worse, FAST.clearance_margin_m, 1e-6) is worse
+
+
+def test_warm_options_start_with_a_small_barrier_and_trust_region():
+    o = interior_point.SolverOptions()
+    w = o.warm()
+    assert w.initial_barrier_parameter == o.warm_barrier_parameter < o.initial_barrier_parameter
+    assert w.initial_tr_radius == o.warm_tr_radius < o.initial_tr_radius
+    with pytest.raises(ValueError, match="warm_tr_radius.*allowed"):
+        interior_point.SolverOptions(warm_tr_radius=0.0)

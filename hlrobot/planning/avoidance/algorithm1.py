@@ -11,7 +11,9 @@ Line 14 as printed (r_i - r_{i-1} <= R_tol) would hold whenever a round improves
 residual, so it would always stop after the first round; what it means is "the last
 enrollment improved the residual by no more than R_tol", implemented as r_{i-1} - r_i <= R_tol.
 A new component enters with zero weight, so each round starts at the previous optimum
-(same trajectory, same cost) and can only improve on it.
+(same trajectory, same cost) and can only improve on it: the solve starts with a small barrier
+and trust region (``SolverOptions.warm``), and should it still end above its start, the start is
+the round's result (improvement 0, so R_tol stops the enrollment there).
 
 One departure from line 17: the paper's cost has no hard clearance constraint, so its first
 rounds stay close to Eq. 3's motion. Here the clearance is a constraint, and with few
@@ -40,7 +42,7 @@ import numpy as np
 from hlrobot.planning.avoidance.arm_geometry import ArmClearance
 from hlrobot.planning.avoidance.problem import AvoidanceProblem, AvoidanceSettings
 from hlrobot.planning.basis.fpca import FpcBasis
-from hlrobot.planning.avoidance.interior_point import SolveReport, SolverOptions, solve
+from hlrobot.planning.avoidance.interior_point import SolveReport, SolverOptions, keep_start_if_worse, solve
 from hlrobot.planning.basis.joint_convention import N_JOINTS
 from hlrobot.planning.motion.parameterization import SplineParameterization, fpc_parameterization
 from hlrobot.planning.motion.rest_boundary import RestBoundary
@@ -132,7 +134,10 @@ def incremental_plan(
         if rest is not None:
             param = param.with_rest(rest)
         problem = AvoidanceProblem(param, clearance, q0_rad, q_fin_rad, settings, q_limits_rad)
-        rep = solve(problem, x, options)
+        if warm == "previous":
+            rep = keep_start_if_worse(problem, x, solve(problem, x, options.warm()), settings.margin_m, CONSTRAINT_TOL_M)
+        else:
+            rep = solve(problem, x, options)
         improvement = r_prev - rep.residual
         rounds.append(RoundResult(m, rep, improvement, warm))
         params.append(param)

@@ -14,6 +14,7 @@ the solve is repeated (at most ``MAX_LIMIT_PASSES`` passes).
 
 from __future__ import annotations
 
+import dataclasses
 import time
 import warnings
 from dataclasses import dataclass
@@ -42,14 +43,26 @@ class SolverOptions:
     initial_tr_radius: float = 1.0
     #: joints whose start comes within this of a limit [rad] get their limit constraints from the first pass
     limit_band_rad: float = 0.2
+    #: a warm start (Alg. 1's line 17: the previous round's optimum, the new component at zero) is
+    #: a KKT point of the previous program already: a large barrier pulls it back into the interior
+    #: and a unit trust region lets the first steps jump away from it, and the round then re-solves
+    #: from scratch (measured on the paper's T.1: 77 iterations; with these, 23-27 and the same plan;
+    #: on 50 random scenes 8 % fewer warm-round iterations, the same plans)
+    warm_barrier_parameter: float = 1e-4
+    warm_tr_radius: float = 0.1
 
     def __post_init__(self) -> None:
         if not isinstance(self.max_iterations, (int, np.integer)) or self.max_iterations < 1:
             raise ValueError(f"max_iterations {self.max_iterations!r} not allowed; allowed: an integer >= 1")
-        for key in ("gtol", "xtol", "barrier_tol", "initial_barrier_parameter", "initial_tr_radius", "limit_band_rad"):
+        for key in ("gtol", "xtol", "barrier_tol", "initial_barrier_parameter", "initial_tr_radius", "limit_band_rad",
+                    "warm_barrier_parameter", "warm_tr_radius"):
             v = getattr(self, key)
             if not (np.isfinite(v) and v > 0.0):
                 raise ValueError(f"SolverOptions.{key} {v!r} not allowed; allowed: a number > 0")
+
+    def warm(self) -> "SolverOptions":
+        """These options for a solve that starts at the previous round's optimum."""
+        return dataclasses.replace(self, initial_barrier_parameter=self.warm_barrier_parameter, initial_tr_radius=self.warm_tr_radius)
 
 
 @dataclass(frozen=True)
@@ -144,6 +157,22 @@ def solve(problem: AvoidanceProblem, x0: np.ndarray, options: SolverOptions) -> 
         time_s=time.perf_counter() - t0,
         constraint_violation=viol,
         limit_joints=tuple(sorted(active)),
+    )
+
+
+def keep_start_if_worse(problem: AvoidanceProblem, x0: np.ndarray, report: SolveReport, margin_m: float, tol_m: float) -> SolveReport:
+    """``report``, or one at the start ``x0`` when x0 satisfies the clearance constraint and the
+    solve ended above x0's cost (a warm start that the barrier pulled back into the interior and
+    that converged there, at the barrier's optimum rather than below where it began)."""
+    ev0 = problem.evaluate(np.asarray(x0, dtype=float))
+    feasible0 = not ev0.constraint.size or float(ev0.constraint.min()) >= margin_m - tol_m
+    if report.raised or not feasible0 or report.residual <= ev0.cost:
+        return report
+    return dataclasses.replace(
+        report, x=np.array(x0, dtype=float), residual=ev0.cost, endpoint_error_rad=float(np.abs(ev0.endpoint_error).max()),
+        clearance_m=float(ev0.constraint.min()) if ev0.constraint.size else float("inf"),
+        sampled_clearance_m=float(ev0.clearances.distance_m.min()) if ev0.clearances.distance_m.size else float("inf"),
+        message=report.message + f"; kept the start (the solve ended at {report.residual:.3e}, above its start)",
     )
 
 
