@@ -18,8 +18,8 @@ driver:
     mailbox: stanford
     strategy: joint_impedance
   simulator:
-    # realtime: the KRC's wall-clock cycle (hlrobot run/serve/sim); hlrobot demo and experiment
-    # use lockstep unless given --timing realtime (see the README's Benchmarks for why)
+    # realtime: the KRC's wall-clock cycle (hlrobot run/serve/sim); hlrobot demo checks the host
+    # first (--timing auto: realtime if it holds 1 kHz, else lockstep); experiment uses lockstep
     timing: realtime
     # 1 kHz: the KRL program on the robot calls friOpen(1) (the published FRIControl.src calls
     # friOpen(2); without this line the emulator runs that program's 2 ms cycle)
