@@ -9,7 +9,7 @@ from hlrobot.geometry.se3 import transform_from_xyz_rpy
 from hlrobot.model.arm_model import UnknownFrameError
 from hlrobot.model.lwr4 import lwr4_model
 from hlrobot.planning.avoidance.arm_geometry import ArmClearance, LinkCapsule
-from hlrobot.planning.avoidance.chain_kinematics import ChainKinematics
+from hlrobot.planning.avoidance.chain_kinematics import ChainKinematics, use_compiled_chain
 from hlrobot.planning.avoidance.obstacles import Box, Cylinder, Sphere
 from hlrobot.planning.avoidance.potential import obstacle_potential, positive_clamp, soft_min
 
@@ -21,7 +21,15 @@ def arm():
     return lwr4_model("anthropomorphic", transform_from_xyz_rpy((0.0, 0.02, 0.1), (0.1, 0.0, 0.2)))
 
 
-def test_batched_fk_matches_arm_model(arm):
+@pytest.fixture(params=["compiled", "numpy"])
+def chain_impl(request):
+    """Each test runs with the C kernel and with the numpy definition."""
+    previous = use_compiled_chain(request.param == "compiled")
+    yield request.param
+    use_compiled_chain(previous)
+
+
+def test_batched_fk_matches_arm_model(arm, chain_impl):
     frames = ["world", "base_link", "shoulder", "link3", "elbow", "wrist", "flange", "tool"]
     ck = ChainKinematics(arm, frames)
     rng = np.random.default_rng(0)
@@ -31,6 +39,39 @@ def test_batched_fk_matches_arm_model(arm):
         for f, name in enumerate(frames):
             np.testing.assert_allclose(fb.positions_m[f, k], arm.fk(q[k], name)[:3, 3], atol=1e-12)
             np.testing.assert_allclose(fb.jacobians[f, k], arm.frame_jacobian(q[k], name)[:3], atol=1e-12)
+
+
+def test_the_c_kernel_agrees_with_the_numpy_definition(arm):
+    frames = ["world", "base_link", "shoulder", "elbow", "wrist", "tool", "flange"]
+    ck = ChainKinematics(arm, frames)
+    q = np.random.default_rng(3).uniform(-3.0, 3.0, size=(101, 7))
+    previous = use_compiled_chain(True)
+    try:
+        fast = ck.evaluate(q)
+        use_compiled_chain(False)
+        slow = ck.evaluate(q)
+    finally:
+        use_compiled_chain(previous)
+    np.testing.assert_allclose(fast.positions_m, slow.positions_m, rtol=0, atol=1e-13)
+    np.testing.assert_allclose(fast.jacobians, slow.jacobians, rtol=0, atol=1e-13)
+    assert ck.evaluate(np.zeros((0, 7))).positions_m.shape == (7, 0, 3)  # an empty batch too
+
+
+def test_the_c_kernel_refuses_malformed_buffers():
+    from hlrobot.planning.avoidance import _chain_kernel
+
+    T, O, A = np.eye(4).ravel(), np.tile(np.eye(4).ravel(), 2), np.array([0.0, 0.0, 1.0, 0.0, 0.0, 1.0])
+    pos, jac = np.empty((1, 3, 3)), np.empty((1, 3, 3, 2))
+    ok = (T, O, A, np.zeros((3, 2)), np.array([1.0]), np.eye(4).ravel(), pos, jac)
+    _chain_kernel.chain(*ok)
+    for i, bad, word in [(3, np.zeros(5), "q"), (4, np.array([2.0]), "frame_links"), (4, np.array([0.5]), "frame_links"),
+                         (1, np.zeros(16), "origins"), (7, np.empty((1, 3, 3, 3)), "out_jac"), (3, np.zeros((3, 2), dtype=np.float32), "q")]:
+        args = list(ok)
+        args[i] = bad
+        with pytest.raises(ValueError, match=word):
+            _chain_kernel.chain(*args)
+    with pytest.raises(TypeError, match="8 arguments"):
+        _chain_kernel.chain(*ok[:7])
 
 
 def test_unknown_frame_names_the_valid_ones(arm):

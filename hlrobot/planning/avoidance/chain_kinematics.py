@@ -10,6 +10,10 @@ Tests check it against the ArmModel (positions and Jacobians).
 Revolute joints only (what :class:`~hlrobot.model.description.ChainDescription` allows):
 the position Jacobian column of joint i for a point p downstream of it is z_i x (p - o_i),
 with z_i the joint axis and o_i the joint origin, both in the world.
+
+The same steps run in C (``_chain_kernel.c``) when it is built: the numpy form below is the
+definition, ~40 array calls per evaluation whose overhead (0.7 ms for 101 samples) was a fifth
+of Alg. 1's time; :func:`use_compiled_chain` switches between them (tests compare the two).
 """
 
 from __future__ import annotations
@@ -21,6 +25,23 @@ import numpy as np
 
 from hlrobot.geometry.se3 import transform_from_xyz_rpy
 from hlrobot.model.arm_model import ArmModel, UnknownFrameError
+
+try:
+    from hlrobot.planning.avoidance import _chain_kernel
+except ImportError:  # pragma: no cover - a broken install: the numpy definition still works
+    _chain_kernel = None
+
+_compiled = _chain_kernel is not None
+
+
+def use_compiled_chain(enabled: bool) -> bool:
+    """Evaluate chains in C (True, the default when built) or with the numpy definition (False,
+    for tests and comparisons); returns the previous setting."""
+    global _compiled
+    if enabled and _chain_kernel is None:
+        raise RuntimeError("the compiled chain kinematics is not built (reinstall: pip install -e .)")
+    previous, _compiled = _compiled, bool(enabled)
+    return previous
 
 
 @dataclass(frozen=True)
@@ -64,6 +85,12 @@ class ChainKinematics:
                 self._frame_spec.append((links[name], np.eye(4)))
             else:
                 raise UnknownFrameError(name, valid)
+        # the kernel's inputs, contiguous once
+        self._k_T = np.ascontiguousarray(self._T_world_base)
+        self._k_origins = np.ascontiguousarray(self._origins)
+        self._k_axes = np.ascontiguousarray(self._axes)
+        self._k_links = np.array([float(link) for link, _ in self._frame_spec])
+        self._k_X = np.ascontiguousarray(np.stack([X for _, X in self._frame_spec]))
 
     def evaluate(self, q_rad: np.ndarray) -> FrameBatch:
         """Positions and Jacobians of the frames at every row of ``q_rad`` (N, nq)."""
@@ -71,6 +98,12 @@ class ChainKinematics:
         if q.ndim != 2 or q.shape[1] != self.nq:
             raise ValueError(f"q_rad: shape {q.shape}, expected (N, {self.nq})")
         n = len(q)
+        if _compiled and n:
+            nf = len(self.frames)
+            pos = np.empty((nf, n, 3))
+            jac = np.empty((nf, n, 3, self.nq))
+            _chain_kernel.chain(self._k_T, self._k_origins, self._k_axes, np.ascontiguousarray(q), self._k_links, self._k_X, pos, jac)
+            return FrameBatch(pos, jac)
         T = np.broadcast_to(self._T_world_base, (n, 4, 4))
         link_T = []
         z = np.empty((self.nq, n, 3))

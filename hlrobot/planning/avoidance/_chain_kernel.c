@@ -1,0 +1,167 @@
+/* ChainKinematics.evaluate (chain_kinematics.py) in C: positions and position Jacobians of
+ * frames on a revolute chain, for a batch of joint samples.
+ *
+ * Why C: the planner evaluates the chain at every time sample (101) at every solver iteration;
+ * in numpy that is ~40 array calls per evaluation whose overhead (0.7 ms) was a fifth of
+ * Alg. 1's time on the paper's T.1 for ~30 us of arithmetic. The numpy form in
+ * chain_kinematics.py stays the definition; tests hold the two together (and both to the
+ * ArmModel's Pinocchio kinematics).
+ *
+ * chain(T_world_base, origins, axes, q, frame_links, frame_X, out_pos, out_jac)
+ *   T_world_base (16, row-major 4 x 4), origins (nq x 16: joint i's fixed transform from its
+ *   parent link), axes (nq x 3, unit, in the joint frame), q (n x nq) [rad];
+ *   frame_links (nf, float64 holding integers: -2 world, -1 base, i >= 0 the link after joint i),
+ *   frame_X (nf x 16: the frame in its link); out_pos (nf x n x 3) [m],
+ *   out_jac (nf x n x 3 x nq) [m/rad], the column of joint i: z_i x (p - o_i) for i <= link, else 0.
+ */
+#define PY_SSIZE_T_CLEAN
+#include <Python.h>
+#include <math.h>
+#include <string.h>
+
+#define MAX_JOINTS 32
+#define MAX_FRAMES 64
+
+/* C = A @ B for row-major 4 x 4 */
+static void mul4(const double *A, const double *B, double *C) {
+    for (int r = 0; r < 4; r++)
+        for (int c = 0; c < 4; c++) {
+            double s = 0.0;
+            for (int k = 0; k < 4; k++) s += A[4 * r + k] * B[4 * k + c];
+            C[4 * r + c] = s;
+        }
+}
+
+/* the rotation by angle about the unit axis (Rodrigues: I + s K + (1 - c) K K), as a 4 x 4 */
+static void rotation(const double *axis, double angle, double *R) {
+    double K[9] = {0.0, -axis[2], axis[1], axis[2], 0.0, -axis[0], -axis[1], axis[0], 0.0};
+    double KK[9];
+    for (int r = 0; r < 3; r++)
+        for (int c = 0; c < 3; c++) {
+            double s = 0.0;
+            for (int k = 0; k < 3; k++) s += K[3 * r + k] * K[3 * k + c];
+            KK[3 * r + c] = s;
+        }
+    double s = sin(angle), cm = 1.0 - cos(angle);
+    memset(R, 0, 16 * sizeof(double));
+    for (int r = 0; r < 3; r++)
+        for (int c = 0; c < 3; c++) R[4 * r + c] = (r == c ? 1.0 : 0.0) + s * K[3 * r + c] + cm * KK[3 * r + c];
+    R[15] = 1.0;
+}
+
+static int get(PyObject *obj, Py_buffer *b, Py_ssize_t n, int writable, const char *name) {
+    if (PyObject_GetBuffer(obj, b, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT | (writable ? PyBUF_WRITABLE : 0)) != 0) return -1;
+    if (b->itemsize != sizeof(double) || b->format == NULL || strcmp(b->format, "d") != 0 || (n >= 0 && b->len != n * (Py_ssize_t)sizeof(double))) {
+        PyErr_Format(PyExc_ValueError, "chain: %s must be %zd contiguous float64, got %zd bytes", name, n, b->len);
+        PyBuffer_Release(b);
+        return -1;
+    }
+    return 0;
+}
+
+static void compute(const double *Twb, const double *origins, const double *axes, const double *q, Py_ssize_t n, int nq,
+                    const double *links, const double *X, int nf, double *pos, double *jac) {
+    double T[16], tmp[16], R[16];
+    double link_T[MAX_JOINTS][16], z[MAX_JOINTS][3], o[MAX_JOINTS][3];
+    for (Py_ssize_t k = 0; k < n; k++) {
+        memcpy(T, Twb, sizeof T);
+        for (int i = 0; i < nq; i++) {
+            mul4(T, origins + 16 * i, tmp);
+            const double *a = axes + 3 * i;
+            for (int r = 0; r < 3; r++) {
+                z[i][r] = tmp[4 * r] * a[0] + tmp[4 * r + 1] * a[1] + tmp[4 * r + 2] * a[2];
+                o[i][r] = tmp[4 * r + 3];
+            }
+            rotation(a, q[k * nq + i], R);
+            mul4(tmp, R, T);
+            memcpy(link_T[i], T, sizeof T);
+        }
+        for (int f = 0; f < nf; f++) {
+            int link = (int)links[f];
+            double *p = pos + ((Py_ssize_t)f * n + k) * 3;
+            double *J = jac + ((Py_ssize_t)f * n + k) * 3 * nq;
+            memset(J, 0, 3 * (size_t)nq * sizeof(double));
+            if (link == -2) {
+                p[0] = p[1] = p[2] = 0.0;
+                continue;
+            }
+            const double *B = link == -1 ? Twb : link_T[link];
+            const double *x = X + 16 * f;
+            for (int r = 0; r < 3; r++) p[r] = B[4 * r] * x[3] + B[4 * r + 1] * x[7] + B[4 * r + 2] * x[11] + B[4 * r + 3];
+            for (int i = 0; i <= link; i++) {
+                double d0 = p[0] - o[i][0], d1 = p[1] - o[i][1], d2 = p[2] - o[i][2];
+                J[0 * nq + i] = z[i][1] * d2 - z[i][2] * d1;
+                J[1 * nq + i] = z[i][2] * d0 - z[i][0] * d2;
+                J[2 * nq + i] = z[i][0] * d1 - z[i][1] * d0;
+            }
+        }
+    }
+}
+
+static PyObject *chain(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
+    (void)self;
+    if (nargs != 8) {
+        PyErr_Format(PyExc_TypeError, "chain(T_world_base, origins, axes, q, frame_links, frame_X, out_pos, out_jac) takes 8 arguments, got %zd", nargs);
+        return NULL;
+    }
+    Py_buffer bT, bO, bA, bq, bl, bX, bp, bj;
+    PyObject *ret = NULL;
+    if (get(args[0], &bT, 16, 0, "T_world_base") < 0) return NULL;
+    if (get(args[2], &bA, -1, 0, "axes") < 0) goto e0;
+    Py_ssize_t nq = bA.len / (Py_ssize_t)sizeof(double) / 3;
+    if (nq < 1 || nq > MAX_JOINTS || bA.len != nq * 3 * (Py_ssize_t)sizeof(double)) {
+        PyErr_Format(PyExc_ValueError, "chain: axes must hold 1 to %d joints x 3", MAX_JOINTS);
+        goto e1;
+    }
+    if (get(args[1], &bO, 16 * nq, 0, "origins") < 0) goto e1;
+    if (get(args[3], &bq, -1, 0, "q") < 0) goto e2;
+    Py_ssize_t n = bq.len / (Py_ssize_t)sizeof(double) / nq;
+    if (bq.len != n * nq * (Py_ssize_t)sizeof(double)) {
+        PyErr_Format(PyExc_ValueError, "chain: q must be n x %zd float64", nq);
+        goto e3;
+    }
+    if (get(args[4], &bl, -1, 0, "frame_links") < 0) goto e3;
+    Py_ssize_t nf = bl.len / (Py_ssize_t)sizeof(double);
+    if (nf < 1 || nf > MAX_FRAMES) {
+        PyErr_Format(PyExc_ValueError, "chain: 1 to %d frames allowed, got %zd", MAX_FRAMES, nf);
+        goto e4;
+    }
+    for (Py_ssize_t f = 0; f < nf; f++) {
+        double v = ((const double *)bl.buf)[f];
+        if (!(v == floor(v) && v >= -2.0 && v < (double)nq)) {
+            PyErr_Format(PyExc_ValueError, "chain: frame_links[%zd] = %g not allowed; allowed: -2 (world), -1 (base), 0..%zd", f, v, nq - 1);
+            goto e4;
+        }
+    }
+    if (get(args[5], &bX, 16 * nf, 0, "frame_X") < 0) goto e4;
+    if (get(args[6], &bp, nf * n * 3, 1, "out_pos") < 0) goto e5;
+    if (get(args[7], &bj, nf * n * 3 * nq, 1, "out_jac") < 0) goto e6;
+    compute(bT.buf, bO.buf, bA.buf, bq.buf, n, (int)nq, bl.buf, bX.buf, (int)nf, bp.buf, bj.buf);
+    Py_INCREF(Py_None);
+    ret = Py_None;
+    PyBuffer_Release(&bj);
+e6:
+    PyBuffer_Release(&bp);
+e5:
+    PyBuffer_Release(&bX);
+e4:
+    PyBuffer_Release(&bl);
+e3:
+    PyBuffer_Release(&bq);
+e2:
+    PyBuffer_Release(&bO);
+e1:
+    PyBuffer_Release(&bA);
+e0:
+    PyBuffer_Release(&bT);
+    return ret;
+}
+
+static PyMethodDef methods[] = {
+    {"chain", (PyCFunction)(void (*)(void))chain, METH_FASTCALL, "Frame positions and position Jacobians on a revolute chain over joint samples (see the module source)."},
+    {NULL, NULL, 0, NULL},
+};
+
+static struct PyModuleDef moduledef = {PyModuleDef_HEAD_INIT, "_chain_kernel", "Batched chain kinematics in C.", -1, methods};
+
+PyMODINIT_FUNC PyInit__chain_kernel(void) { return PyModule_Create(&moduledef); }
