@@ -19,6 +19,8 @@
 #include <math.h>
 #include <string.h>
 
+#include "float64_buffer.h"
+
 #define MAX_JOINTS 32
 #define MAX_FRAMES 64
 
@@ -50,13 +52,7 @@ static void rotation(const double *axis, double angle, double *R) {
 }
 
 static int get(PyObject *obj, Py_buffer *b, Py_ssize_t n, int writable, const char *name) {
-    if (PyObject_GetBuffer(obj, b, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT | (writable ? PyBUF_WRITABLE : 0)) != 0) return -1;
-    if (b->itemsize != sizeof(double) || b->format == NULL || strcmp(b->format, "d") != 0 || (n >= 0 && b->len != n * (Py_ssize_t)sizeof(double))) {
-        PyErr_Format(PyExc_ValueError, "chain: %s must be %zd contiguous float64, got %zd bytes", name, n, b->len);
-        PyBuffer_Release(b);
-        return -1;
-    }
-    return 0;
+    return get_float64(obj, b, n, writable, "chain", name);
 }
 
 static void compute(const double *Twb, const double *origins, const double *axes, const double *q, Py_ssize_t n, int nq,

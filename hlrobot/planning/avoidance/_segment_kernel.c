@@ -16,6 +16,8 @@
 #include <math.h>
 #include <string.h>
 
+#include "float64_buffer.h"
+
 enum { KIND_BOX = 0, KIND_CYLINDER = 1 };
 
 static double box_value(const double *p, const double *half) {
@@ -71,13 +73,7 @@ static double search(value_fn f, const double *size, const double *a, const doub
 }
 
 static int get(PyObject *obj, Py_buffer *b, Py_ssize_t n, int writable, const char *name) {
-    if (PyObject_GetBuffer(obj, b, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT | (writable ? PyBUF_WRITABLE : 0)) != 0) return -1;
-    if (b->itemsize != sizeof(double) || b->format == NULL || strcmp(b->format, "d") != 0 || (n >= 0 && b->len != n * (Py_ssize_t)sizeof(double))) {
-        PyErr_Format(PyExc_ValueError, "argmin: %s must be %zd contiguous float64, got %zd bytes", name, n, b->len);
-        PyBuffer_Release(b);
-        return -1;
-    }
-    return 0;
+    return get_float64(obj, b, n, writable, "argmin", name);
 }
 
 static PyObject *argmin(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
