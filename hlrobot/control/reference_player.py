@@ -10,7 +10,9 @@ A cursor makes the lookup O(1) for increasing times.
 Per cycle the linear parts are one stacked row per sample (positions, velocities and
 accelerations side by side, and their differences to the next sample precomputed), so a
 sample is one multiply-add and a few slice copies: the field-by-field form was ~20 numpy
-calls (~45 us a cycle).
+calls (~45 us a cycle). Those dozen calls still cost 23 us a cycle inside the loop (cold caches
+after the blocking receive), so the same arithmetic runs in C (``_player_kernel.c``) when it is
+built; the numpy form here stays the definition (:func:`use_compiled_player`; tests compare).
 """
 
 from __future__ import annotations
@@ -22,6 +24,23 @@ import numpy as np
 from hlrobot.control.reference import Reference
 from hlrobot.control.reference_trajectory import JointSamples, TaskTrajectory
 from hlrobot.geometry.so3 import exp_so3, log_so3_batch
+
+try:
+    from hlrobot.control import _player_kernel
+except ImportError:  # pragma: no cover - a broken install: the numpy definition still works
+    _player_kernel = None
+
+_compiled = _player_kernel is not None
+
+
+def use_compiled_player(enabled: bool) -> bool:
+    """Interpolate in C (True, the default when built) or with the numpy definition (False, for
+    tests and comparisons); returns the previous setting."""
+    global _compiled
+    if enabled and _player_kernel is None:
+        raise RuntimeError("the compiled reference player is not built (reinstall: pip install -e .)")
+    previous, _compiled = _compiled, bool(enabled)
+    return previous
 
 
 @dataclass(frozen=True)
@@ -48,7 +67,9 @@ class ReferencePlayer:
         tb = tables if tables is not None else self.tables(trajectory)
         if tb.rows.shape[0] != len(self._t):
             raise ValueError(f"player tables for {tb.rows.shape[0]} samples, the trajectory has {len(self._t)}")
-        self._dlog, self._rows, self._steps = tb.dlog, tb.rows, tb.steps
+        # contiguous float64 once: what the kernel reads
+        self._dlog, self._rows, self._steps = (np.ascontiguousarray(a, dtype=float) for a in (tb.dlog, tb.rows, tb.steps))
+        self._R = np.ascontiguousarray(trajectory.R_ee, dtype=float) if self._is_task else None
         self._row = np.zeros(self._rows.shape[1])
         self._w = np.zeros(3)
         bounds = np.cumsum((0,) + tb.widths)
@@ -99,6 +120,19 @@ class ReferencePlayer:
             return out
         k, s = self._segment(tau)
         out.done = False
+        if _compiled:
+            if self._is_task:
+                out.has_cartesian, out.has_joint = True, False
+                out.has_elbow = self.trajectory.has_elbow
+                if out.has_elbow:
+                    _player_kernel.lerp(self._rows, self._steps, k, s, out.p_ee_m, out.v_ee, out.a_ee, out.p_elbow_m, out.v_elbow, out.a_elbow)
+                else:
+                    _player_kernel.lerp(self._rows, self._steps, k, s, out.p_ee_m, out.v_ee, out.a_ee)
+                _player_kernel.geodesic(self._R, self._dlog, k, s, out.R_ee)
+            else:
+                out.has_joint, out.has_cartesian, out.has_elbow = True, False, False
+                _player_kernel.lerp(self._rows, self._steps, k, s, out.q_rad, out.qd_rad_s, out.qdd_rad_s2)
+            return out
         row = self._row
         np.multiply(self._steps[k], s, out=row)  # a[k] + s (a[k+1] - a[k]) for every quantity at once
         row += self._rows[k]

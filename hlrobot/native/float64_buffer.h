@@ -1,7 +1,7 @@
 /* Borrowing a contiguous float64 buffer from a Python object, with a named error.
  *
- * Header-only (a static function): included by the planner's kernels (_segment_kernel.c,
- * _chain_kernel.c), which take numpy arrays and write their results in place. Include
+ * Header-only (a static function): included by the kernels that take numpy arrays and write
+ * their results in place (_segment_kernel.c, _chain_kernel.c, _player_kernel.c). Include
  * <Python.h> first.
  */
 #ifndef HLROBOT_FLOAT64_BUFFER_H

@@ -18,7 +18,7 @@ def _traj():
     return minimum_jerk_task_trajectory(T0, [0.3, 0.0, 0.0], [0.0, 0.0, 0.5], 2.0, dt_s=0.01, elbow_m=[0.2, 0.0, 1.2])
 
 
-def test_samples_are_reproduced_and_ends_are_clamped_with_zero_velocity():
+def test_samples_are_reproduced_and_ends_are_clamped_with_zero_velocity(player_impl):
     tr = _traj()
     pl = ReferencePlayer(tr)
     pl.start(10.0)
@@ -36,7 +36,7 @@ def test_samples_are_reproduced_and_ends_are_clamped_with_zero_velocity():
     assert ref.done and np.all(ref.v_ee == 0) and np.all(ref.a_ee == 0)
 
 
-def test_between_samples_orientation_follows_the_geodesic():
+def test_between_samples_orientation_follows_the_geodesic(player_impl):
     tr = _traj()
     pl = ReferencePlayer(tr)
     pl.start(0.0)
@@ -80,7 +80,7 @@ def test_task_trajectory_round_trips_through_a_file(tmp_path):
     assert back.meta == tr.meta
 
 
-def test_a_joint_player_clears_the_cartesian_flags_left_by_a_task_player():
+def test_a_joint_player_clears_the_cartesian_flags_left_by_a_task_player(player_impl):
     ref = Reference()
     task = ReferencePlayer(_traj())
     task.start(0.0)
@@ -112,3 +112,64 @@ def test_tables_built_elsewhere_play_the_same_references_and_must_match_the_traj
     other = minimum_jerk_task_trajectory(np.eye(4), [0.1, 0.0, 0.0], [0.0, 0.0, 0.0], 0.5, dt_s=0.01)
     with pytest.raises(ValueError, match="player tables for"):
         ReferencePlayer(traj, ReferencePlayer.tables(other))
+
+
+@pytest.fixture(params=["compiled", "numpy"])
+def player_impl(request):
+    from hlrobot.control.reference_player import use_compiled_player
+
+    previous = use_compiled_player(request.param == "compiled")
+    yield request.param
+    use_compiled_player(previous)
+
+
+def _fields(ref: Reference) -> dict:
+    return {k: np.array(getattr(ref, k)) for k in ("p_ee_m", "R_ee", "v_ee", "a_ee", "p_elbow_m", "v_elbow", "a_elbow", "q_rad", "qd_rad_s", "qdd_rad_s2")} | {
+        k: getattr(ref, k) for k in ("has_cartesian", "has_elbow", "has_joint", "done")}
+
+
+@pytest.mark.parametrize("elbow", [True, False])
+def test_the_c_kernel_plays_what_the_numpy_definition_plays(elbow):
+    from hlrobot.control.reference_player import use_compiled_player
+
+    T0 = np.eye(4)
+    T0[:3, 3] = [0.5, 0.0, 1.0]
+    tr = minimum_jerk_task_trajectory(T0, [0.3, -0.1, 0.2], [0.4, -0.3, 0.9], 2.0, dt_s=0.01, elbow_m=[0.2, 0.0, 1.2] if elbow else None)
+    n = 7
+    js = JointSamples(tr.t_s, np.outer(tr.t_s, np.arange(1.0, n + 1)), np.tile(np.arange(1.0, n + 1), (tr.t_s.size, 1)), np.zeros((tr.t_s.size, n)))
+    times = np.concatenate([[-0.5, 0.0], np.random.default_rng(0).uniform(0.0, 2.0, 300), [1.999, 2.0, 3.0]])
+    for traj in (tr, js):
+        got = {}
+        for impl in (True, False):
+            previous = use_compiled_player(impl)
+            try:
+                pl, ref = ReferencePlayer(traj), Reference()
+                pl.start(0.0)
+                got[impl] = [_fields(pl.sample(float(t), ref)) for t in times]
+            finally:
+                use_compiled_player(previous)
+        for a, b in zip(got[True], got[False]):
+            for key in a:
+                np.testing.assert_allclose(a[key], b[key], rtol=0, atol=1e-14, err_msg=key)
+
+
+def test_the_c_kernel_refuses_what_it_cannot_play():
+    from hlrobot.control import _player_kernel as kp
+
+    rows, steps = np.zeros((4, 6)), np.zeros((3, 6))
+    a, b = np.zeros(3), np.zeros(3)
+    kp.lerp(rows, steps, 2, 0.5, a, b)
+    for args, word in [((rows, steps, 3, 0.5, a, b), "segment 3"), ((rows, steps, -1, 0.5, a, b), "segment -1"),
+                       ((rows, steps, 0, float("nan"), a, b), "finite"), ((rows, steps, 0, 0.5, a), "total width"),
+                       ((rows, np.zeros((4, 6)), 0, 0.5, a, b), "total width"), ((rows, steps, 0, 0.5, a, np.zeros(3, dtype=np.float32)), "float64")]:
+        with pytest.raises(ValueError, match=word):
+            kp.lerp(*args)
+    R, dlog, out = np.tile(np.eye(3), (4, 1, 1)), np.zeros((3, 3)), np.zeros((3, 3))
+    kp.geodesic(R, dlog, 1, 0.25, out)
+    np.testing.assert_array_equal(out, np.eye(3))
+    with pytest.raises(ValueError, match="dlog"):
+        kp.geodesic(R, np.zeros((4, 3)), 0, 0.5, out)
+    with pytest.raises(ValueError, match="out_R"):
+        kp.geodesic(R, dlog, 0, 0.5, np.zeros(3))
+    with pytest.raises(TypeError, match="5 arguments"):
+        kp.geodesic(R, dlog, 0, 0.5)
