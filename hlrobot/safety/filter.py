@@ -16,7 +16,9 @@ included). The checks run in the fixed order of :data:`~hlrobot.safety.checks.CH
 Torque commands (joint impedance) are judged by the measured state and replaced by a hold
 (the robot's own stiff joint impedance at the current posture, which the runtime substitutes
 when the answer is ``HOLD``); joint position commands are clamped. The first check that asks
-for a hold ends the pass (the command is replaced anyway). Every violation is counted in
+for a hold ends the pass (the command is replaced anyway). A torque command that the compiled
+screen finds clear of every limit by a margin passes without running the checks (nothing
+would fire: :mod:`hlrobot.safety.screen`; ``screen=False`` runs them always). Every violation is counted in
 :attr:`counts` and reported as a :class:`~hlrobot.safety.events.SafetyEvent` (at its onset
 and then every ``event_repeat_s`` while it persists) in the bounded queue :attr:`events` that
 telemetry drains. Never raises on the hot path.
@@ -33,10 +35,12 @@ from hlrobot.driver.command import Command
 from hlrobot.driver.state import RobotState
 from hlrobot.model.arm_model import ArmModel
 from hlrobot.safety.checks import CHECK_ORDER, Check, CycleContext
+from hlrobot.safety.checks.mode import ModeCheck
 from hlrobot.safety.event_log import SafetyEventLog
 from hlrobot.safety.events import SafetyAction, SafetyEvent
 from hlrobot.safety.kinematics import FlangeKinematics
 from hlrobot.safety.limits import SafetyLimits
+from hlrobot.safety.screen import TorqueScreen
 
 
 class SafetyFilter:
@@ -49,11 +53,14 @@ class SafetyFilter:
         cycle_s: nominal cycle [s], used when a state does not carry its own period.
         frame: the frame the Cartesian checks watch.
         max_events, event_repeat_cycles: see :class:`~hlrobot.safety.event_log.SafetyEventLog`.
+        screen: pass torque commands clear of every limit without running the checks (the
+            same answers, ~5x faster; False: the checks alone, e.g. without the compiled kernel).
     """
 
     def __init__(
         self, limits: SafetyLimits | np.ndarray | list[float], model: ArmModel | None = None, *,
         cycle_s: float = 0.001, frame: str = "flange", max_events: int = 1024, event_repeat_cycles: int = 1000,
+        screen: bool = True,
     ) -> None:
         self.limits = limits if isinstance(limits, SafetyLimits) else SafetyLimits.torque_only(limits)
         nq = self.limits.nq
@@ -64,6 +71,8 @@ class SafetyFilter:
         self.cartesian_checks = model is not None
         self.frame = frame
         self._ctx = CycleContext(nq, cycle_s, FlangeKinematics(model, frame) if model is not None else None)
+        self.screen = TorqueScreen(self.limits) if screen else None
+        self._in_strategy = ModeCheck.in_strategy
         self.cycle = 0
         self.last_action = SafetyAction.PASS
         self.holds = 0
@@ -90,6 +99,13 @@ class SafetyFilter:
         """Check ``command`` in place; PASS, CLAMPED (modified) or HOLD (send a hold instead)."""
         self.cycle += 1
         ctx = self._ctx
+        screen = self.screen
+        if screen is not None and ctx.begin_screened(state, command, self.cycle) and self._in_strategy(state, command.mode):
+            kin = ctx.kinematics()
+            T, v = (None, None) if kin is None else (kin.T_world_frame, kin.v_m_s)
+            if screen.clean(command.block, state.q_rad, state.qd_rad_s, T, v, ctx.prev, ctx.dt_s):
+                self.last_action = SafetyAction.PASS
+                return SafetyAction.PASS
         ctx.begin(state, command, self.cycle)
         action = SafetyAction.PASS
         for check in self.checks:

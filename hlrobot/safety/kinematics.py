@@ -16,7 +16,7 @@ _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 
 class FlangeKinematics:
-    """After :meth:`update`: ``p_m``, ``R`` (views of one fresh 4x4), ``J`` / ``J_v`` (Pinocchio's
+    """After :meth:`update`: ``T_world_frame`` (a fresh 4x4, C order), ``p_m``, ``R`` (its views), ``J`` / ``J_v`` (Pinocchio's
     fresh Jacobian), ``v_m_s`` = J_v qd; ``w_rad_s`` = J_w qd is computed when first read."""
 
     def __init__(self, model: ArmModel, frame: str = "flange") -> None:
@@ -25,9 +25,9 @@ class FlangeKinematics:
         self._data = model.pin_model.createData()
         self._fid = model.frame_id(frame)
         self.nq = model.nq
-        self._T = np.eye(4)
-        self.p_m = self._T[:3, 3]  # world-frame position of the frame [m]
-        self.R = self._T[:3, :3]  # world-frame orientation
+        self.T_world_frame = np.eye(4)
+        self.p_m = self.T_world_frame[:3, 3]  # world-frame position of the frame [m]
+        self.R = self.T_world_frame[:3, :3]  # world-frame orientation
         self.J = np.zeros((6, model.nq))  # world-aligned Jacobian [v; w]
         self.J_v = self.J[:3]  # linear part [m/rad] (a view)
         self.v_m_s = np.zeros(3)  # J_v qd [m/s]
@@ -39,8 +39,8 @@ class FlangeKinematics:
         pin.computeJointJacobians(m, d, q_rad)  # includes forward kinematics
         # updateFramePlacement returns the placement (reading oMf again costs ~1.7 us); one
         # homogeneous matrix gives p and R; the Jacobian Pinocchio returns is used as it is
-        T = pin.updateFramePlacement(m, d, self._fid).homogeneous
-        self._T, self.p_m, self.R = T, T[:3, 3], T[:3, :3]
+        T = np.ascontiguousarray(pin.updateFramePlacement(m, d, self._fid).homogeneous)  # C order for the screen (a no-op)
+        self.T_world_frame, self.p_m, self.R = T, T[:3, 3], T[:3, :3]
         J = pin.getFrameJacobian(m, d, self._fid, _LWA)
         self.J, self.J_v = J, J[:3]
         np.dot(self.J_v, qd_rad_s, out=self.v_m_s)

@@ -42,8 +42,10 @@ class CycleContext:
         self.dt_s = float(cycle_s)
         self.nominal_cycle_s = float(cycle_s)
         self.position_mode = False
-        self.prev_q_cmd_rad = np.zeros(nq)  # joint position sent last (position commands)
-        self.prev_tau_nm = np.zeros(nq)  # added torque sent last
+        # what was sent last, in the order the Command's block starts with (the screen copies both at once)
+        self.prev = np.zeros(2 * nq)
+        self.prev_q_cmd_rad = self.prev[:nq]  # joint position sent last (position commands)
+        self.prev_tau_nm = self.prev[nq:]  # added torque sent last
         self._kin = kinematics
         self._kin_cycle = -1
         self._prev_mode: CommandMode | None = None
@@ -61,6 +63,18 @@ class CycleContext:
             self.prev_tau_nm[:] = 0.0
             self._reseed = False
         self._prev_mode = command.mode
+
+    def begin_screened(self, state: RobotState, command: Command, cycle: int) -> bool:
+        """Start a cycle that the screen may decide alone: False when it may not (a re-seed is
+        pending, the mode changed or is not a torque command); else the cycle's state is set as
+        :meth:`begin` sets it for the Cartesian checks and :meth:`kinematics` (the per-check
+        float lists are not: no check runs unless :meth:`begin` follows)."""
+        if self._reseed or command.mode is not CommandMode.JOINT_IMPEDANCE or command.mode is not self._prev_mode:
+            return False
+        self.state, self.cycle, self.t_s = state, cycle, state.t_s
+        self.dt_s = state.cycle_s if state.cycle_s > 0.0 else self.nominal_cycle_s
+        self.position_mode = False
+        return True
 
     def end(self, command: Command, action: SafetyAction) -> None:
         if action is SafetyAction.HOLD:
