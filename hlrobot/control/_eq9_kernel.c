@@ -13,7 +13,9 @@
  * J1# = M^-1 J1^T Lambda1 (Eq. 8-9), the projection folded into the one Lambda1 product. With
  * the static projector x is replaced by (I - J1^T (J1 J1^T + d^2 I)^-1 J1) x and does not enter
  * F1. Lambda1 = (J1 M^-1 J1^T)^-1 with eigenvalues floored at d^2, and with ``ratio`` damping
- * D1 = Lambda1^1/2 .* W from the same eigendecomposition. ``tau_jl`` is the torque of
+ * D1 = Lambda1^1/2 .* W from the same eigendecomposition (Jacobi rotations started from the
+ * last cycle's eigenvectors: ~2 sweeps instead of ~6; M^-1 J1^T comes from a Cholesky of M
+ * here, a Pinocchio call less than computeMinverse). ``tau_jl`` is the torque of
  * the joint-limit task (hlrobot/control/joint_limit_task.py), computed here from q and the limits.
  */
 #define PY_SSIZE_T_CLEAN
@@ -29,36 +31,87 @@ enum { F_RATIO = 1, F_FEEDFORWARD = 2, F_ELBOW = 4, F_HAS_ELBOW_REF = 8, F_STATI
 
 /* argument order of update(); each a float64 array of the given length */
 enum {
-    I_TAU, I_E1, I_E2,                                      /* outputs */
-    I_J1, I_DJ1, I_J2, I_MINV, I_NLE, I_G, I_QD, I_T, I_P_EL, /* model terms at (q, qd) */
+    I_CMD, I_E1, I_E2, I_EIG,                          /* outputs (I_EIG: the warm start, in and out) */
+    I_J1, I_DJ1, I_J2, I_M, I_NLE, I_G, I_Q, I_QD, I_T, I_P_EL, /* model terms at (q, qd) */
     I_P_REF, I_R_REF, I_V_REF, I_A_REF, I_P_EL_REF, I_V_EL_REF,
-    I_K1, I_D1, I_W, I_K2, I_D2, I_Q, I_Q_MIN, I_Q_MAX,
+    I_GAINS,
     I_COUNT
 };
+/* the command block's layout (hlrobot/driver/command.py, COMMAND_ARRAYS; checked in cartesian_elbow.py) */
+enum { CMD_Q = 0, CMD_TAU = N, CMD_STIFFNESS = 2 * N, CMD_DAMPING = 3 * N, CMD_LEN = 4 * N + 34, CMD_FT = CMD_LEN - 6 };
+/* the gains block: K1, D1 (fixed damping), W (ratio damping weights), K2, D2, q_min, q_max */
+enum { G_K1 = 0, G_D1 = 6, G_W = 12, G_K2 = 48, G_D2 = 51, G_Q_MIN = 54, G_Q_MAX = 54 + N, G_LEN = 54 + 2 * N };
+/* the warm start: the eigenvectors of the last J1 M^-1 J1^T and how many cycles they were carried */
+enum { EIG_V = 0, EIG_AGE = 36, EIG_LEN = 37 };
+#define EIG_MAX_AGE 1000.0 /* a cold decomposition this often: rounding in V cannot accumulate */
 static const Py_ssize_t LEN[I_COUNT] = {
-    N, 6, 3,
-    6 * N, 6 * N, 6 * N, N * N, N, N, N, 16, 3,
+    CMD_LEN, 6, 3, EIG_LEN,
+    6 * N, 6 * N, 6 * N, N * N, N, N, N, N, 16, 3,
     3, 9, 6, 6, 3, 3,
-    6, 6, 36, 3, 3, N, N, N,
+    G_LEN,
 };
 static const char *NAME[I_COUNT] = {
-    "tau", "e1", "e2", "J1", "dJ1", "J2", "Minv", "nle", "g", "qd", "T", "p_elbow",
-    "p_ref", "R_ref", "v_ref", "a_ref", "p_elbow_ref", "v_elbow_ref", "K1", "D1", "W", "K2", "D2", "q", "q_min", "q_max",
+    "command block", "e1", "e2", "eig", "J1", "dJ1", "J2", "MT", "nle", "g", "q", "qd", "T", "p_elbow",
+    "p_ref", "R_ref", "v_ref", "a_ref", "p_elbow_ref", "v_elbow_ref", "gains",
 };
 
 /* the joint-limit task's gains (hlrobot/control/joint_limit_task.py); zone 0: off */
 typedef struct { double zone, k, d; } JointLimitGains;
 
+/* the command when the law cannot be computed (M not positive definite: a non-finite state):
+ * non-finite, so that the safety filter replaces it by a hold */
+static void no_law(double *cmd, const double *q) {
+    for (int k = 0; k < N; k++) cmd[CMD_Q + k] = q[k], cmd[CMD_TAU + k] = NAN;
+}
+
+/* eigendecomposition of the symmetric A (destroyed): warm from the last cycle's eigenvectors */
+static void eigen(double *A, double *w, double *V, double *eig) {
+    double age = eig[EIG_AGE];
+    if (age >= 1.0 && age < EIG_MAX_AGE) {
+        const double *V0 = eig + EIG_V;
+        double AV[36];
+        for (int i = 0; i < 6; i++)
+            for (int j = 0; j < 6; j++) {
+                double s = 0.0;
+                for (int k = 0; k < 6; k++) s += A[i * 6 + k] * V0[k * 6 + j];
+                AV[i * 6 + j] = s;
+            }
+        for (int i = 0; i < 6; i++)
+            for (int j = 0; j < 6; j++) {
+                double s = 0.0;
+                for (int k = 0; k < 6; k++) s += V0[k * 6 + i] * AV[k * 6 + j];
+                A[i * 6 + j] = s;
+            }
+        for (int i = 0; i < 6; i++)
+            for (int j = i + 1; j < 6; j++) A[i * 6 + j] = A[j * 6 + i] = 0.5 * (A[i * 6 + j] + A[j * 6 + i]);
+        memcpy(V, V0, sizeof(double) * 36);
+        jacobi6_rotate(A, w, V);
+        eig[EIG_AGE] = age + 1.0;
+    } else {
+        jacobi6(A, w, V);
+        eig[EIG_AGE] = 1.0;
+    }
+    memcpy(eig + EIG_V, V, sizeof(double) * 36);
+}
+
 static void law(double **a, double d_null, double damping, long flags, JointLimitGains jl) {
-    const double *J1 = a[I_J1], *dJ1 = a[I_DJ1], *J2 = a[I_J2], *Minv = a[I_MINV], *qd = a[I_QD], *T = a[I_T];
-    double *tau = a[I_TAU], *e1 = a[I_E1], *e2 = a[I_E2];
-    double MinvJ1T[N * 6], A[36], w[6], V[36], Vs[36], Lam[36], D1[36];
+    const double *J1 = a[I_J1], *dJ1 = a[I_DJ1], *J2 = a[I_J2], *M = a[I_M], *qd = a[I_QD], *T = a[I_T], *gains = a[I_GAINS];
+    double *cmd = a[I_CMD], *tau = cmd + CMD_TAU, *e1 = a[I_E1], *e2 = a[I_E2];
+    double L[N * N], MinvJ1T[N * 6], A[36], w[6], V[36], Vs[36], Lam[36], D1[36];
+    /* M^-1 J1^T by Cholesky; M given as M^T (ArmModel.mass_matrix_columns): its lower triangle is
+     * M's upper one, which Pinocchio always fills */
     for (int i = 0; i < N; i++)
-        for (int r = 0; r < 6; r++) {
-            double s = 0.0;
-            for (int k = 0; k < N; k++) s += Minv[i * N + k] * J1[r * N + k];
-            MinvJ1T[i * 6 + r] = s;
-        }
+        for (int j = 0; j <= i; j++) L[i * N + j] = M[i * N + j];
+    if (cholesky(L, N) != 0) {
+        no_law(cmd, a[I_Q]);
+        return;
+    }
+    for (int r = 0; r < 6; r++) {
+        double col[N];
+        for (int k = 0; k < N; k++) col[k] = J1[r * N + k];
+        chol_solve(L, N, col);
+        for (int k = 0; k < N; k++) MinvJ1T[k * 6 + r] = col[k];
+    }
     for (int i = 0; i < 6; i++)
         for (int j = 0; j < 6; j++) {
             double s = 0.0;
@@ -67,7 +120,7 @@ static void law(double **a, double d_null, double damping, long flags, JointLimi
         }
     for (int i = 0; i < 6; i++)
         for (int j = i + 1; j < 6; j++) A[i * 6 + j] = A[j * 6 + i] = 0.5 * (A[i * 6 + j] + A[j * 6 + i]);
-    jacobi6(A, w, V);
+    eigen(A, w, V, a[I_EIG]);
     double floor = damping * damping;
     for (int k = 0; k < 6; k++) {
         double s = 1.0 / sqrt(w[k] > floor ? w[k] : floor);
@@ -81,7 +134,7 @@ static void law(double **a, double d_null, double damping, long flags, JointLimi
                 r += Vs[i * 6 + k] * V[j * 6 + k];
             }
             Lam[i * 6 + j] = s;
-            D1[i * 6 + j] = (flags & F_RATIO) ? r * a[I_W][i * 6 + j] : (i == j ? a[I_D1][i] : 0.0);
+            D1[i * 6 + j] = (flags & F_RATIO) ? r * gains[G_W + i * 6 + j] : (i == j ? gains[G_D1 + i] : 0.0);
         }
     /* EE pose error and its rate */
     const double *pr = a[I_P_REF], *Rr = a[I_R_REF], *vr = a[I_V_REF];
@@ -99,7 +152,7 @@ static void law(double **a, double d_null, double damping, long flags, JointLimi
     int use_u = 0;
     if (flags & F_ELBOW) {
         if (flags & F_HAS_ELBOW_REF) {
-            const double *pe = a[I_P_EL], *per = a[I_P_EL_REF], *ver = a[I_V_EL_REF], *K2 = a[I_K2], *D2 = a[I_D2];
+            const double *pe = a[I_P_EL], *per = a[I_P_EL_REF], *ver = a[I_V_EL_REF], *K2 = gains + G_K2, *D2 = gains + G_D2;
             double f2[3];
             for (int i = 0; i < 3; i++) {
                 double s = 0.0;
@@ -113,7 +166,7 @@ static void law(double **a, double d_null, double damping, long flags, JointLimi
         }
         for (int k = 0; k < N; k++) x[k] -= d_null * qd[k];
         if (jl.zone > 0.0) { /* joint-limit task: spring and one-sided damper inside the zone */
-            const double *q = a[I_Q], *qmin = a[I_Q_MIN], *qmax = a[I_Q_MAX];
+            const double *q = a[I_Q], *qmin = gains + G_Q_MIN, *qmax = gains + G_Q_MAX;
             for (int k = 0; k < N; k++) {
                 double lo = jl.zone - (q[k] - qmin[k]), hi = jl.zone - (qmax[k] - q[k]);
                 lo = lo > 0.0 ? lo : 0.0;
@@ -163,7 +216,7 @@ static void law(double **a, double d_null, double damping, long flags, JointLimi
         }
         use_u = 1;
     }
-    const double *K1 = a[I_K1];
+    const double *K1 = gains + G_K1;
     for (int i = 0; i < 6; i++) {
         double s = K1[i] * e1[i];
         for (int j = 0; j < 6; j++) s += D1[i * 6 + j] * de1[j];
@@ -178,13 +231,18 @@ static void law(double **a, double d_null, double damping, long flags, JointLimi
         if (flags & F_FEEDFORWARD) s += a[I_NLE][k] - a[I_G][k];
         tau[k] = s;
     }
+    /* the rest of the torque command (TorqueController._emit): the setpoint mirrors q, no KRC spring */
+    for (int k = 0; k < N; k++) cmd[CMD_Q + k] = a[I_Q][k], cmd[CMD_STIFFNESS + k] = 0.0, cmd[CMD_DAMPING + k] = 0.0;
+    for (int k = 0; k < 6; k++) cmd[CMD_FT + k] = 0.0;
 }
 
-/* update(tau, e1, e2, J1, dJ1, J2, Minv, nle, g, qd, T, p_elbow, p_ref, R_ref, v_ref, a_ref,
- *        p_elbow_ref, v_elbow_ref, K1, D1, W, K2, D2, q, q_min, q_max, d_null, damping, flags,
+/* update(command_block, e1, e2, eig, J1, dJ1, J2, MT, nle, g, q, qd, T, p_elbow, p_ref, R_ref,
+ *        v_ref, a_ref, p_elbow_ref, v_elbow_ref, gains, d_null, damping, flags,
  *        jl_zone, jl_stiffness, jl_damping)
  * All arrays contiguous float64 (J1, dJ1, J2: 6 x 7 world-aligned [v; w]; only J2's first three
- * rows are read). Writes tau [Nm], e1 [m; rad] and e2 [m]. */
+ * rows are read; MT = M^T: only its lower triangle is read). Writes the torque command into the
+ * Command's block (q_rad = q, tau_nm [Nm], no stiffness, damping or wrench), e1 [m; rad], e2 [m]
+ * and the eigen warm start (eig: zeros = start cold). */
 static PyObject *update(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
     (void)self;
     if (nargs != I_COUNT + 6) {
@@ -201,7 +259,7 @@ static PyObject *update(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
     int got = 0;
     PyObject *ret = NULL;
     for (; got < I_COUNT; got++) {
-        int writable = got <= I_E2;
+        int writable = got <= I_EIG;
         if (PyObject_GetBuffer(args[got], &b[got], PyBUF_C_CONTIGUOUS | PyBUF_FORMAT | (writable ? PyBUF_WRITABLE : 0)) != 0) goto done;
         if (b[got].itemsize != sizeof(double) || b[got].format == NULL || strcmp(b[got].format, "d") != 0 || b[got].len != LEN[got] * (Py_ssize_t)sizeof(double)) {
             PyErr_Format(PyExc_ValueError, "update: %s must be %zd contiguous float64, got %zd bytes", NAME[got], LEN[got], b[got].len);

@@ -20,8 +20,9 @@ Damping: ``fixed`` uses D1 as given; ``ratio`` designs D1 from the operational-s
 Lambda1 and K1 for a damping ratio each cycle (:mod:`hlrobot.control.damping_design`).
 
 ``kernel``: after one Pinocchio pass for the model terms, ``compiled`` (the default) computes
-the law in C (``_eq9_kernel.c``: ~2 us instead of ~50 us of numpy calls per cycle); ``python``
-runs the numpy form below, which is the definition the tests hold the kernel to.
+the law in C and writes the command (``_eq9_kernel.c``: ~3 us instead of ~50 us of numpy calls
+per cycle); ``python`` runs the numpy form below, which is the definition the tests hold the
+kernel to.
 """
 
 from __future__ import annotations
@@ -37,7 +38,7 @@ from hlrobot.control.joint_limit_task import JointLimitGains, JointLimitTask
 from hlrobot.control.projectors import inverse_and_inverse_sqrt_spd, static_nullspace_projector
 from hlrobot.control.reference import Reference
 from hlrobot.geometry.pose_error import pose_error
-from hlrobot.driver.command import Command
+from hlrobot.driver.command import COMMAND_ARRAYS, Command, CommandMode
 from hlrobot.driver.state import RobotState
 from hlrobot.model.arm_model import ArmModel
 
@@ -51,6 +52,11 @@ else:
     _EQ9_IMPORT_ERROR = ""
     _FLAG_RATIO, _FLAG_FEEDFORWARD, _FLAG_ELBOW = _eq9_kernel.RATIO, _eq9_kernel.FEEDFORWARD, _eq9_kernel.ELBOW
     _FLAG_HAS_ELBOW_REF, _FLAG_STATIC = _eq9_kernel.HAS_ELBOW_REF, _eq9_kernel.STATIC_PROJECTOR
+
+_JOINT_IMPEDANCE = CommandMode.JOINT_IMPEDANCE
+# the kernel writes the command block as laid out here (CMD_* in _eq9_kernel.c)
+if [name for name, _ in COMMAND_ARRAYS][:4] != ["q_rad", "tau_nm", "joint_stiffness", "joint_damping"] or COMMAND_ARRAYS[-1][0] != "ft_base":
+    raise ImportError("cartesian_elbow: the Command block's layout changed; update CMD_* in _eq9_kernel.c")
 
 
 @dataclass(frozen=True)
@@ -124,8 +130,11 @@ class CartesianElbow(TorqueController):
             (_FLAG_RATIO if damping == "ratio" else 0) | (_FLAG_FEEDFORWARD if self.feedforward else 0)
             | (_FLAG_ELBOW if self.elbow_enabled else 0) | (_FLAG_STATIC if projector == "static" else 0)
         )
-        self._D1_diag = np.ascontiguousarray(np.diag(self.D1_fixed))
-        self._W = np.ascontiguousarray(self._D1_weights)
+        # the kernel's constants in one block (its layout: G_* in _eq9_kernel.c)
+        self._gains = np.ascontiguousarray(np.concatenate([
+            self.K1, np.diag(self.D1_fixed), np.asarray(self._D1_weights, dtype=float).reshape(-1), self.K2, self.D2, self._q_min, self._q_max,
+        ]))
+        self._eig = np.zeros(37)  # the kernel's eigen warm start (zeros: start cold)
         nq = model.nq
         self._zeros_6xn = np.zeros((6, nq))
         self._zero3 = np.zeros(3)
@@ -140,6 +149,7 @@ class CartesianElbow(TorqueController):
         self.last_elbow_error = np.zeros(3)
 
     def reset(self, state: RobotState) -> None:
+        self._eig[:] = 0.0
         self._q_hold[:] = state.q_rad
         self._T_hold[:] = self.model.fk(state.q_rad, self.model.pin_model.frames[self.ee_fid].name)
         self._p_hold[:] = self._T_hold[:3, 3]
@@ -211,18 +221,18 @@ class CartesianElbow(TorqueController):
             p_ref, R_ref, v_ref, a_ref = self._p_hold, self._R_hold, self._zero6, self._zero6
         if self.elbow_enabled and reference.has_elbow:
             flags |= _FLAG_HAS_ELBOW_REF
-            J2, p_el, p_el_ref, v_el_ref = m.jacobian(self.elbow_fid), m.position(self.elbow_fid), reference.p_elbow_m, reference.v_elbow
+            J2, p_el, p_el_ref, v_el_ref = m.jacobian(self.elbow_fid), m.position_view(self.elbow_fid), reference.p_elbow_m, reference.v_elbow
         else:
             J2, p_el, p_el_ref, v_el_ref = self._zeros_6xn, self._zero3, self._zero3, self._zero3
         dJ1 = m.jacobian_dot(fee) if self.feedforward else self._zeros_6xn
-        _eq9_kernel.update(
-            self._tau, self.last_ee_error, self.last_elbow_error,
-            m.jacobian(fee), dJ1, J2, m.mass_matrix_inverse(), m.bias(), m.gravity_torque(), qd, m.pose(fee), p_el,
-            p_ref, R_ref, v_ref, a_ref, p_el_ref, v_el_ref,
-            self.K1, self._D1_diag, self._W, self.K2, self.D2, state.q_rad, self._q_min, self._q_max,
+        command.mode = _JOINT_IMPEDANCE
+        _eq9_kernel.update(  # writes the whole torque command (as _emit does) into its block
+            command.block, self.last_ee_error, self.last_elbow_error, self._eig,
+            m.jacobian(fee), dJ1, J2, m.mass_matrix_columns(), m.bias(), m.gravity_torque(), state.q_rad, qd, m.pose(fee), p_el,
+            p_ref, R_ref, v_ref, a_ref, p_el_ref, v_el_ref, self._gains,
             self.D_null, self.singular_damping, flags, *self._jl_args,
         )
-        return self._emit(state, self._tau, command)
+        return command
 
     def _elbow_torque(self, m: ArmModel, qd: np.ndarray, reference: Reference) -> np.ndarray:
         """x = J2^T (K2 e2 + D2 de2) - D_null qd: the elbow task's torque before the projection (Eq. 8)."""

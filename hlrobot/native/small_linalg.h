@@ -44,10 +44,17 @@ static void chol_solve(const double *L, int n, double *b) {
 
 /* Eigen-decomposition of a symmetric 6 x 6 by cyclic Jacobi rotations: A = V diag(w) V^T.
  * A is destroyed. Converges quadratically; 50 sweeps is far beyond what a 6 x 6 needs. */
+static void jacobi6_rotate(double *A, double *w, double *V);
 static void jacobi6(double *A, double *w, double *V) {
-    const int n = 6;
     memset(V, 0, sizeof(double) * 36);
-    for (int i = 0; i < n; i++) V[i * n + i] = 1.0;
+    for (int i = 0; i < 6; i++) V[i * 6 + i] = 1.0;
+    jacobi6_rotate(A, w, V);
+}
+
+/* The rotations of jacobi6 on A, accumulated onto V as given (V0 orthogonal, A = V0^T S V0:
+ * then S = V diag(w) V^T -- a warm start from a nearby S's eigenvectors needs ~2 sweeps, not ~6). */
+static void jacobi6_rotate(double *A, double *w, double *V) {
+    const int n = 6;
     for (int sweep = 0; sweep < 50; sweep++) {
         double off = 0.0, diag = 0.0;
         for (int p = 0; p < n; p++) {

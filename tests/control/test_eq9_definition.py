@@ -100,3 +100,33 @@ def test_compiled_and_python_agree_in_every_variant(arm, damping, projector, fee
         np.testing.assert_allclose(fast.last_elbow_error, slow.last_elbow_error, rtol=1e-12, atol=1e-12)
         np.testing.assert_array_equal(a.q_rad, b.q_rad)
         assert not a.joint_stiffness.any() and not a.joint_damping.any()
+
+
+def test_the_warm_started_eigendecomposition_gives_the_cold_one_along_a_motion(arm):
+    """The kernel starts each cycle's Jacobi rotations from the last cycle's eigenvectors; along a
+    motion (and for a thousand cycles past its periodic cold restart) that is the same law."""
+    warm = CartesianElbow(arm, GAINS, damping="ratio", kernel="compiled")
+    cold = CartesianElbow(arm, GAINS, damping="ratio", kernel="compiled")
+    st, ref = _case(arm, np.random.default_rng(3))
+    q0, qd = st.q_rad.copy(), st.qd_rad_s.copy()
+    warm.reset(st)
+    for k in range(1200):
+        st.q_rad[:] = q0 + 1e-3 * k * qd
+        cold.reset(st)  # zeroes the warm start: a cold decomposition every cycle
+        a, b = warm.update(st, ref, 0.001, Command()), cold.update(st, ref, 0.001, Command())
+        np.testing.assert_allclose(a.tau_nm, b.tau_nm, rtol=1e-11, atol=1e-11 * np.abs(b.tau_nm).max())
+    assert 1.0 <= warm._eig[36] < 1000.0  # restarted cold once on the way
+
+
+def test_the_compiled_law_writes_the_whole_command_and_a_non_finite_state_gives_a_non_finite_torque(arm):
+    ctrl = CartesianElbow(arm, GAINS, kernel="compiled")
+    st, ref = _case(arm, np.random.default_rng(4))
+    cmd = Command()
+    cmd.block[:] = 7.0  # whatever the command held before
+    ctrl.update(st, ref, 0.001, cmd)
+    np.testing.assert_array_equal(cmd.q_rad, st.q_rad)
+    assert not cmd.joint_stiffness.any() and not cmd.joint_damping.any() and not cmd.ft_base.any()
+    assert np.isfinite(cmd.tau_nm).all()
+    st.q_rad[2] = np.nan  # no positive definite M: no law; the safety filter's finite check holds
+    ctrl.update(st, ref, 0.001, cmd)
+    assert np.isnan(cmd.tau_nm).all() and not cmd.is_finite()
