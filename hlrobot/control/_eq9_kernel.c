@@ -32,7 +32,7 @@ enum { F_RATIO = 1, F_FEEDFORWARD = 2, F_ELBOW = 4, F_HAS_ELBOW_REF = 8, F_STATI
 /* argument order of update(); each a float64 array of the given length */
 enum {
     I_CMD, I_E1, I_E2, I_EIG,                          /* outputs (I_EIG: the warm start, in and out) */
-    I_J1, I_DJ1, I_J2, I_M, I_NLE, I_G, I_Q, I_QD, I_T, I_P_EL, /* model terms at (q, qd) */
+    I_JW, I_DJW, I_M, I_NLE, I_G, I_Q, I_QD, I_P_EE, I_R_EE, I_P_EL, /* model terms at (q, qd) */
     I_P_REF, I_R_REF, I_V_REF, I_A_REF, I_P_EL_REF, I_V_EL_REF,
     I_GAINS,
     I_COUNT
@@ -46,12 +46,12 @@ enum { EIG_V = 0, EIG_AGE = 36, EIG_LEN = 37 };
 #define EIG_MAX_AGE 1000.0 /* a cold decomposition this often: rounding in V cannot accumulate */
 static const Py_ssize_t LEN[I_COUNT] = {
     CMD_LEN, 6, 3, EIG_LEN,
-    6 * N, 6 * N, 6 * N, N * N, N, N, N, N, 16, 3,
+    6 * N, 6 * N, N * N, N, N, N, N, 3, 9, 3,
     3, 9, 6, 6, 3, 3,
     G_LEN,
 };
 static const char *NAME[I_COUNT] = {
-    "command block", "e1", "e2", "eig", "J1", "dJ1", "J2", "MT", "nle", "g", "q", "qd", "T", "p_elbow",
+    "command block", "e1", "e2", "eig", "JwT", "dJwT", "MT", "nle", "g", "q", "qd", "p_ee", "R_ee_T", "p_elbow",
     "p_ref", "R_ref", "v_ref", "a_ref", "p_elbow_ref", "v_elbow_ref", "gains",
 };
 
@@ -94,11 +94,52 @@ static void eigen(double *A, double *w, double *V, double *eig) {
     memcpy(eig + EIG_V, V, sizeof(double) * 36);
 }
 
-static void law(double **a, double d_null, double damping, long flags, JointLimitGains jl) {
-    const double *J1 = a[I_J1], *dJ1 = a[I_DJ1], *J2 = a[I_J2], *M = a[I_M], *qd = a[I_QD], *T = a[I_T], *gains = a[I_GAINS];
+/* A frame's world-aligned Jacobian [v; w] (6 x N, row-major) at its origin p from Pinocchio's
+ * world-frame joint Jacobians (JwT: N x 6, row k = joint k's column [v_o; w], v_o the velocity of
+ * the point at the world origin): v_p = v_o + w x p on the frame's first ncol joints, 0 after.
+ * With dJwT and pd (the origin's velocity) the same for the time derivative:
+ * d/dt (v_o + w x p) = dv_o + dw x p + w x pd. Pinocchio's getFrameJacobian(TimeVariation) with
+ * LOCAL_WORLD_ALIGNED are these (tests hold them together). */
+static void frame_jacobian(const double *JwT, const double *p, int ncol, double *J) {
+    for (int k = 0; k < N; k++) {
+        const double *c = JwT + 6 * k;
+        int on = k < ncol;
+        double w0 = on ? c[3] : 0.0, w1 = on ? c[4] : 0.0, w2 = on ? c[5] : 0.0;
+        J[0 * N + k] = on ? c[0] + w1 * p[2] - w2 * p[1] : 0.0;
+        J[1 * N + k] = on ? c[1] + w2 * p[0] - w0 * p[2] : 0.0;
+        J[2 * N + k] = on ? c[2] + w0 * p[1] - w1 * p[0] : 0.0;
+        J[3 * N + k] = w0, J[4 * N + k] = w1, J[5 * N + k] = w2;
+    }
+}
+
+static void frame_jacobian_dot(const double *JwT, const double *dJwT, const double *p, const double *pd, int ncol, double *dJ) {
+    frame_jacobian(dJwT, p, ncol, dJ);
+    for (int k = 0; k < ncol; k++) { /* + w x pd */
+        const double *c = JwT + 6 * k;
+        dJ[0 * N + k] += c[4] * pd[2] - c[5] * pd[1];
+        dJ[1 * N + k] += c[5] * pd[0] - c[3] * pd[2];
+        dJ[2 * N + k] += c[3] * pd[1] - c[4] * pd[0];
+    }
+}
+
+static void law(double **a, double d_null, double damping, long flags, JointLimitGains jl, int ncol_ee, int ncol_el) {
+    const double *M = a[I_M], *qd = a[I_QD], *gains = a[I_GAINS], *p_ee = a[I_P_EE], *RT = a[I_R_EE];
     double *cmd = a[I_CMD], *tau = cmd + CMD_TAU, *e1 = a[I_E1], *e2 = a[I_E2];
+    double J1[6 * N], dJ1[6 * N], J2[6 * N], T[16], pd[3];
     double L[N * N], MinvJ1T[N * 6], A[36], w[6], V[36], Vs[36], Lam[36], D1[36];
-    /* M^-1 J1^T by Cholesky; M given as M^T (ArmModel.mass_matrix_columns): its lower triangle is
+    frame_jacobian(a[I_JW], p_ee, ncol_ee, J1);
+    for (int i = 0; i < 3; i++) {
+        double s = 0.0;
+        for (int k = 0; k < N; k++) s += J1[i * N + k] * qd[k];
+        pd[i] = s;
+    }
+    if (flags & F_FEEDFORWARD) frame_jacobian_dot(a[I_JW], a[I_DJW], p_ee, pd, ncol_ee, dJ1);
+    if (flags & F_HAS_ELBOW_REF) frame_jacobian(a[I_JW], a[I_P_EL], ncol_el, J2);
+    for (int i = 0; i < 3; i++) { /* T_world_ee, row-major, from R^T's memory (Pinocchio's column-major R) */
+        for (int j = 0; j < 3; j++) T[i * 4 + j] = RT[j * 3 + i];
+        T[i * 4 + 3] = p_ee[i];
+    }
+    /* M^-1 J1^T by Cholesky; M given as M^T (DataViews.MT): its lower triangle is
      * M's upper one, which Pinocchio always fills */
     for (int i = 0; i < N; i++)
         for (int j = 0; j <= i; j++) L[i * N + j] = M[i * N + j];
@@ -236,24 +277,31 @@ static void law(double **a, double d_null, double damping, long flags, JointLimi
     for (int k = 0; k < 6; k++) cmd[CMD_FT + k] = 0.0;
 }
 
-/* update(command_block, e1, e2, eig, J1, dJ1, J2, MT, nle, g, q, qd, T, p_elbow, p_ref, R_ref,
- *        v_ref, a_ref, p_elbow_ref, v_elbow_ref, gains, d_null, damping, flags,
- *        jl_zone, jl_stiffness, jl_damping)
- * All arrays contiguous float64 (J1, dJ1, J2: 6 x 7 world-aligned [v; w]; only J2's first three
- * rows are read; MT = M^T: only its lower triangle is read). Writes the torque command into the
+/* update(command_block, e1, e2, eig, JwT, dJwT, MT, nle, g, q, qd, p_ee, R_ee_T, p_elbow, p_ref,
+ *        R_ref, v_ref, a_ref, p_elbow_ref, v_elbow_ref, gains, d_null, damping, flags,
+ *        jl_zone, jl_stiffness, jl_damping, ncol_ee, ncol_elbow)
+ * All arrays contiguous float64, Pinocchio's data as its column-major memory (hlrobot/model/
+ * data_views.py): JwT, dJwT = data.J^T, data.dJ^T (N x 6); MT = M^T (only its lower triangle is
+ * read); p_ee, R_ee_T, p_elbow: the frames' placements (R^T); ncol_*: how many leading joints
+ * move the frame. Writes the torque command into the
  * Command's block (q_rad = q, tau_nm [Nm], no stiffness, damping or wrench), e1 [m; rad], e2 [m]
  * and the eigen warm start (eig: zeros = start cold). */
 static PyObject *update(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
     (void)self;
-    if (nargs != I_COUNT + 6) {
-        PyErr_Format(PyExc_TypeError, "update takes %d arguments, got %zd", I_COUNT + 6, nargs);
+    if (nargs != I_COUNT + 8) {
+        PyErr_Format(PyExc_TypeError, "update takes %d arguments, got %zd", I_COUNT + 8, nargs);
         return NULL;
     }
     double d_null = PyFloat_AsDouble(args[I_COUNT]);
     double damping = PyFloat_AsDouble(args[I_COUNT + 1]);
     long flags = PyLong_AsLong(args[I_COUNT + 2]);
     JointLimitGains jl = {PyFloat_AsDouble(args[I_COUNT + 3]), PyFloat_AsDouble(args[I_COUNT + 4]), PyFloat_AsDouble(args[I_COUNT + 5])};
+    long ncol_ee = PyLong_AsLong(args[I_COUNT + 6]), ncol_el = PyLong_AsLong(args[I_COUNT + 7]);
     if (PyErr_Occurred()) return NULL;
+    if (ncol_ee < 1 || ncol_ee > N || ncol_el < 1 || ncol_el > N) {
+        PyErr_Format(PyExc_ValueError, "update: ncol_ee = %ld, ncol_elbow = %ld not allowed; allowed: 1 to %d", ncol_ee, ncol_el, N);
+        return NULL;
+    }
     Py_buffer b[I_COUNT];
     double *a[I_COUNT];
     int got = 0;
@@ -268,7 +316,7 @@ static PyObject *update(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
         }
         a[got] = (double *)b[got].buf;
     }
-    law(a, d_null, damping, flags, jl);
+    law(a, d_null, damping, flags, jl, (int)ncol_ee, (int)ncol_el);
     ret = Py_None;
     Py_INCREF(ret);
 done:

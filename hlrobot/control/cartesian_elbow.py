@@ -41,6 +41,7 @@ from hlrobot.geometry.pose_error import pose_error
 from hlrobot.driver.command import COMMAND_ARRAYS, Command, CommandMode
 from hlrobot.driver.state import RobotState
 from hlrobot.model.arm_model import ArmModel
+from hlrobot.model.data_views import ModelViews
 
 try:
     from hlrobot.control import _eq9_kernel
@@ -135,6 +136,8 @@ class CartesianElbow(TorqueController):
             self.K1, np.diag(self.D1_fixed), np.asarray(self._D1_weights, dtype=float).reshape(-1), self.K2, self.D2, self._q_min, self._q_max,
         ]))
         self._eig = np.zeros(37)  # the kernel's eigen warm start (zeros: start cold)
+        self._views = ModelViews(model, self.ee_fid, self.elbow_fid) if kernel == "compiled" else None
+        self._kernel_scalars = () if self._views is None else (*self._jl_args, self._views.ncol_ee, self._views.ncol_elbow)
         nq = model.nq
         self._zeros_6xn = np.zeros((6, nq))
         self._zero3 = np.zeros(3)
@@ -210,10 +213,9 @@ class CartesianElbow(TorqueController):
 
     def _update_compiled(self, state: RobotState, reference: Reference, command: Command) -> Command:
         """The same law, its algebra in one call of the compiled kernel (``_eq9_kernel.c``)."""
-        m = self.model
-        qd = state.qd_rad_s
-        m.compute(state.q_rad, qd)
-        fee = self.ee_fid
+        q, qd = state.q_rad, state.qd_rad_s
+        self.model.compute(q, qd)
+        v = self._views.current()  # Pinocchio's arrays, no per-cycle Python reads of them
         flags = self._flags
         if reference.has_cartesian:
             p_ref, R_ref, v_ref, a_ref = reference.p_ee_m, reference.R_ee, reference.v_ee, reference.a_ee
@@ -221,16 +223,15 @@ class CartesianElbow(TorqueController):
             p_ref, R_ref, v_ref, a_ref = self._p_hold, self._R_hold, self._zero6, self._zero6
         if self.elbow_enabled and reference.has_elbow:
             flags |= _FLAG_HAS_ELBOW_REF
-            J2, p_el, p_el_ref, v_el_ref = m.jacobian(self.elbow_fid), m.position_view(self.elbow_fid), reference.p_elbow_m, reference.v_elbow
+            p_el_ref, v_el_ref = reference.p_elbow_m, reference.v_elbow
         else:
-            J2, p_el, p_el_ref, v_el_ref = self._zeros_6xn, self._zero3, self._zero3, self._zero3
-        dJ1 = m.jacobian_dot(fee) if self.feedforward else self._zeros_6xn
+            p_el_ref, v_el_ref = self._zero3, self._zero3
         command.mode = _JOINT_IMPEDANCE
-        _eq9_kernel.update(  # writes the whole torque command (as _emit does) into its block
+        _eq9_kernel.update(  # the frames' Jacobians from the joint ones, then the law; writes the command's block
             command.block, self.last_ee_error, self.last_elbow_error, self._eig,
-            m.jacobian(fee), dJ1, J2, m.mass_matrix_columns(), m.bias(), m.gravity_torque(), state.q_rad, qd, m.pose(fee), p_el,
+            v.JwT, v.dJwT, v.MT, v.nle, v.g, q, qd, v.p_ee, v.R_ee_T, v.p_elbow,
             p_ref, R_ref, v_ref, a_ref, p_el_ref, v_el_ref, self._gains,
-            self.D_null, self.singular_damping, flags, *self._jl_args,
+            self.D_null, self.singular_damping, flags, *self._kernel_scalars,
         )
         return command
 

@@ -148,11 +148,6 @@ class ArmModel:
         fid = frame if isinstance(frame, int) else self.frame_id(frame)
         return self.pin_data.oMf[fid].translation.copy()
 
-    def position_view(self, frame: int) -> np.ndarray:
-        """Frame origin in the world [m] from the last :meth:`compute`, as Pinocchio's own array
-        (no copy: read it before the next compute, never write it)."""
-        return self.pin_data.oMf[frame].translation
-
     def jacobian(self, frame: str | int) -> np.ndarray:
         """World-aligned 6 x nq Jacobian [v; w] of the frame origin (last :meth:`compute`; a fresh
         array from Pinocchio, which allocates it anyway)."""
@@ -173,14 +168,6 @@ class ArmModel:
                 np.copyto(self._M, self._M.T, where=self._lower)
             self._m_copied = True
         return self._M
-
-    def mass_matrix_columns(self) -> np.ndarray:
-        """M(q)'s columns as the rows of a C-contiguous array (M^T; Pinocchio's own column-major
-        memory, no copy) from the last ``compute(dynamics=True)``. Its lower triangle holds M's upper
-        one, the triangle every Pinocchio version fills: for kernels that read one triangle."""
-        self._require_dynamics()
-        MT = self.pin_data.M.T
-        return MT if MT.flags.c_contiguous else np.ascontiguousarray(MT)
 
     def mass_matrix_inverse(self) -> np.ndarray:
         """M(q)^-1 at the q of the last ``compute(dynamics=True)`` (Pinocchio's ABA-based
