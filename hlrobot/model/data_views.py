@@ -17,6 +17,7 @@ The arrays are Pinocchio's column-major memory read in C order, so matrices come
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Callable, Sequence
 
 import numpy as np
 
@@ -41,7 +42,23 @@ def frame_columns(model: ArmModel, fid: int) -> int:
     return int(joint.idx_v + joint.nv)
 
 
-def _c_order(a: np.ndarray) -> np.ndarray:
+def probe_postures(nq: int) -> tuple[tuple[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]:
+    """Two generic (q, qd) pairs at which every per-cycle quantity differs."""
+    return ((np.linspace(-0.3, 0.4, nq), np.linspace(0.2, -0.1, nq)), (np.linspace(0.5, -0.2, nq), np.linspace(-0.3, 0.4, nq)))
+
+
+def follows_compute(fetch: Callable[[], Sequence[np.ndarray]], compute: Callable[[np.ndarray, np.ndarray], None], nq: int) -> bool:
+    """Do the arrays of a first ``fetch()`` show what later ``compute(q, qd)`` calls write? (Not
+    where Pinocchio hands out copies.) Computes at two postures and compares with a second fetch."""
+    (qa, qda), (qb, qdb) = probe_postures(nq)
+    views = fetch()
+    compute(qa, qda)
+    before = [v.copy() for v in views]
+    compute(qb, qdb)
+    return all(np.array_equal(v, f) and not np.array_equal(v, b) for v, f, b in zip(views, fetch(), before))
+
+
+def c_order(a: np.ndarray) -> np.ndarray:
     """The array's memory in C order (a view of Pinocchio's column-major matrices transposed)."""
     t = a.T
     return t if t.flags.c_contiguous else np.ascontiguousarray(t)
@@ -56,30 +73,22 @@ class ModelViews:
             raise ValueError("ModelViews: the arm model must be a serial chain of one-DoF joints")
         self.model, self.ee_fid, self.elbow_fid = model, int(ee_fid), int(elbow_fid)
         self.ncol_ee, self.ncol_elbow = frame_columns(model, self.ee_fid), frame_columns(model, self.elbow_fid)
-        self._views = self._fetch()
-        self.stable = self._views_follow_compute()
+        names, fetched = list(DataViews.__dataclass_fields__), []
+
+        def fetch() -> list[np.ndarray]:
+            fetched.append(self._fetch())
+            return [getattr(fetched[-1], f) for f in names]
+
+        self.stable = follows_compute(fetch, model.compute, model.nq)
+        self._views = fetched[0]
 
     def _fetch(self) -> DataViews:
         d = self.model.pin_data
         ee, el = d.oMf[self.ee_fid], d.oMf[self.elbow_fid]
         return DataViews(
-            JwT=_c_order(d.J), dJwT=_c_order(d.dJ), MT=_c_order(d.M), nle=np.ascontiguousarray(d.nle),
-            g=np.ascontiguousarray(d.g), p_ee=np.ascontiguousarray(ee.translation), R_ee_T=_c_order(ee.rotation),
+            JwT=c_order(d.J), dJwT=c_order(d.dJ), MT=c_order(d.M), nle=np.ascontiguousarray(d.nle),
+            g=np.ascontiguousarray(d.g), p_ee=np.ascontiguousarray(ee.translation), R_ee_T=c_order(ee.rotation),
             p_elbow=np.ascontiguousarray(el.translation),
-        )
-
-    def _views_follow_compute(self) -> bool:
-        """Do the views fetched once show what a later compute wrote? (Not where Pinocchio copies.)"""
-        m, v = self.model, self._views
-        names = [f for f in DataViews.__dataclass_fields__]
-        nq = m.nq
-        m.compute(np.linspace(-0.3, 0.4, nq), np.linspace(0.2, -0.1, nq))
-        before = [getattr(v, f).copy() for f in names]
-        m.compute(np.linspace(0.5, -0.2, nq), np.linspace(-0.3, 0.4, nq))
-        fresh = self._fetch()
-        return all(
-            np.array_equal(getattr(v, f), getattr(fresh, f)) and not np.array_equal(getattr(v, f), b)
-            for f, b in zip(names, before)
         )
 
     def current(self) -> DataViews:
@@ -87,4 +96,4 @@ class ModelViews:
         return self._views if self.stable else self._fetch()
 
 
-__all__ = ["DataViews", "ModelViews", "frame_columns"]
+__all__ = ["DataViews", "ModelViews", "c_order", "follows_compute", "frame_columns"]

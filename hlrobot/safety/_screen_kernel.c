@@ -8,10 +8,13 @@
  * non-finite number anywhere -- goes through the Python checks, which stay the definition of
  * what the filter does. The thresholds come already tightened by that margin (screen.py).
  *
- * clean(thresholds, block, q, qd, T, v, prev, dt) -> bool
+ * clean(thresholds, block, q, qd, JwT, p, ncol, prev, dt) -> bool
  *   thresholds: 6n + 9 float64 (layout in screen.py); block: the Command's block (4n + 34);
- *   q, qd: the measured state (n); T, v: the checked frame's pose (4 x 4, C order) and
- *   velocity (3), or None (no arm model: the Cartesian checks do not apply); prev: the previous command's
+ *   q, qd: the measured state (n); JwT, p, ncol: the checked frame's kinematics at q
+ *   (hlrobot/safety/kinematics.py: the world-frame joint Jacobians, one joint per row [v_o; w],
+ *   n x 6; the frame's origin [m]; the joints that move it), or None, None, 0 (no arm model: the
+ *   Cartesian checks do not apply); the frame's velocity is v = sum_k<ncol (v_o,k + w_k x p) qd_k;
+ *   prev: the previous command's
  *   q_rad and tau_nm (2n), overwritten with this command's when the answer is True.
  */
 #define PY_SSIZE_T_CLEAN
@@ -24,7 +27,7 @@
 #define FINITE_BOUND 1e300 /* the filter's finite check is a sum: keep far from its overflow */
 
 static int clear(const double *th, const double *blk, Py_ssize_t n, const double *q, const double *qd,
-                 const double *T, const double *v) {
+                 const double *JwT, const double *p, int ncol) {
     const double *q_hi = th, *q_lo = th + n, *half_inv_a = th + 2 * n, *qd_max = th + 3 * n;
     const double *tau_max = th + 4 * n, *ws_hi = th + 6 * n, *ws_lo = th + 6 * n + 3;
     const double rest_v = th[6 * n + 6], rest_s = th[6 * n + 7], ee_vmax = th[6 * n + 8];
@@ -40,11 +43,17 @@ static int clear(const double *th, const double *blk, Py_ssize_t n, const double
         if (fabs(vj) > qd_max[j]) return 0;
         if (fabs(tau[j]) > tau_max[j]) return 0;
     }
-    if (T != NULL) {
+    if (JwT != NULL) {
+        double v[3] = {0.0, 0.0, 0.0};
+        for (int k = 0; k < ncol; k++) {
+            const double *c = JwT + 6 * k;
+            v[0] += (c[0] + (c[4] * p[2] - c[5] * p[1])) * qd[k];
+            v[1] += (c[1] + (c[5] * p[0] - c[3] * p[2])) * qd[k];
+            v[2] += (c[2] + (c[3] * p[1] - c[4] * p[0])) * qd[k];
+        }
         for (int i = 0; i < 3; i++) {
-            double p = T[4 * i + 3];
-            if (!isfinite(p) || !isfinite(v[i])) return 0;
-            if ((p > ws_hi[i] && v[i] > rest_s) || (p < ws_lo[i] && v[i] < -rest_s)) return 0;
+            if (!isfinite(p[i]) || !isfinite(v[i])) return 0;
+            if ((p[i] > ws_hi[i] && v[i] > rest_s) || (p[i] < ws_lo[i] && v[i] < -rest_s)) return 0;
         }
         if (sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) > ee_vmax) return 0;
     }
@@ -60,19 +69,21 @@ static int rate_clear(const double *th, const double *tau, const double *prev_ta
 
 static PyObject *clean(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
     (void)self;
-    if (nargs != 8) {
-        PyErr_Format(PyExc_TypeError, "clean(thresholds, block, q, qd, T, v, prev, dt) takes 8 arguments, got %zd", nargs);
+    if (nargs != 9) {
+        PyErr_Format(PyExc_TypeError, "clean(thresholds, block, q, qd, JwT, p, ncol, prev, dt) takes 9 arguments, got %zd", nargs);
         return NULL;
     }
-    double dt = PyFloat_AsDouble(args[7]);
+    double dt = PyFloat_AsDouble(args[8]);
+    long ncol = PyLong_AsLong(args[6]);
     if (dt == -1.0 && PyErr_Occurred()) return NULL;
     if (!(dt > 0.0 && isfinite(dt))) {
         PyErr_SetString(PyExc_ValueError, "clean: dt must be a finite number > 0 [s]");
         return NULL;
     }
+    if (ncol == -1 && PyErr_Occurred()) return NULL;
     int cartesian = args[4] != Py_None;
     if (cartesian != (args[5] != Py_None)) {
-        PyErr_SetString(PyExc_ValueError, "clean: T and v must both be float64 arrays (16 and 3) or both None");
+        PyErr_SetString(PyExc_ValueError, "clean: JwT and p must both be float64 arrays (n x 6 and 3) or both None");
         return NULL;
     }
     Py_buffer bt, bb, bq, bqd, bp, bv, bprev;
@@ -86,12 +97,16 @@ static PyObject *clean(PyObject *self, PyObject *const *args, Py_ssize_t nargs) 
     if (get_float64(args[1], &bb, 4 * n + 34, 0, "clean", "block") < 0) goto e_t;
     if (get_float64(args[2], &bq, n, 0, "clean", "q") < 0) goto e_b;
     if (get_float64(args[3], &bqd, n, 0, "clean", "qd") < 0) goto e_q;
-    if (cartesian && get_float64(args[4], &bp, 16, 0, "clean", "T") < 0) goto e_qd;
-    if (cartesian && get_float64(args[5], &bv, 3, 0, "clean", "v") < 0) goto e_p;
-    if (get_float64(args[6], &bprev, 2 * n, 1, "clean", "prev") < 0) goto e_v;
+    if (cartesian && (ncol < 1 || ncol > n)) {
+        PyErr_Format(PyExc_ValueError, "clean: ncol = %ld not allowed; allowed: 1 to %zd", ncol, n);
+        goto e_qd;
+    }
+    if (cartesian && get_float64(args[4], &bp, 6 * n, 0, "clean", "JwT") < 0) goto e_qd;
+    if (cartesian && get_float64(args[5], &bv, 3, 0, "clean", "p") < 0) goto e_p;
+    if (get_float64(args[7], &bprev, 2 * n, 1, "clean", "prev") < 0) goto e_v;
     const double *th = bt.buf, *blk = bb.buf;
     double *prev = bprev.buf;
-    int ok = clear(th, blk, n, bq.buf, bqd.buf, cartesian ? bp.buf : NULL, cartesian ? bv.buf : NULL)
+    int ok = clear(th, blk, n, bq.buf, bqd.buf, cartesian ? bp.buf : NULL, cartesian ? bv.buf : NULL, (int)ncol)
              && rate_clear(th, blk + n, prev + n, n, dt);
     if (ok) memcpy(prev, blk, 2 * n * sizeof(double)); /* q_rad and tau_nm lead the block */
     ret = PyBool_FromLong(ok);

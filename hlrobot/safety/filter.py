@@ -101,9 +101,7 @@ class SafetyFilter:
         ctx = self._ctx
         screen = self.screen
         if screen is not None and ctx.begin_screened(state, command, self.cycle) and self._in_strategy(state, command.mode):
-            kin = ctx.kinematics()
-            T, v = (None, None) if kin is None else (kin.T_world_frame, kin.v_m_s)
-            if screen.clean(command.block, state.q_rad, state.qd_rad_s, T, v, ctx.prev, ctx.dt_s):
+            if screen.clean(command.block, state.q_rad, state.qd_rad_s, ctx.kinematics(), ctx.prev, ctx.dt_s):
                 self.last_action = SafetyAction.PASS
                 return SafetyAction.PASS
         ctx.begin(state, command, self.cycle)

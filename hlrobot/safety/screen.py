@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from hlrobot.safety.kinematics import FlangeKinematics
 from hlrobot.safety.limits import SafetyLimits
 
 try:
@@ -56,7 +57,7 @@ def screen_thresholds(limits: SafetyLimits) -> np.ndarray:
 
 
 class TorqueScreen:
-    """``clean(block, q, qd, T, v, prev, dt)``: see the module docstring and ``_screen_kernel.c``."""
+    """``clean(block, q, qd, kinematics, prev, dt)``: see the module docstring and ``_screen_kernel.c``."""
 
     def __init__(self, limits: SafetyLimits) -> None:
         if _screen_kernel is None:
@@ -65,10 +66,12 @@ class TorqueScreen:
         self.nq = limits.nq
         self._clean = _screen_kernel.clean
 
-    def clean(self, block: np.ndarray, q: np.ndarray, qd: np.ndarray, T_world_frame: np.ndarray | None,
-              v_m_s: np.ndarray | None, prev: np.ndarray, dt_s: float) -> bool:
+    def clean(self, block: np.ndarray, q: np.ndarray, qd: np.ndarray, kinematics: FlangeKinematics | None,
+              prev: np.ndarray, dt_s: float) -> bool:
         """True when the command (its :attr:`~hlrobot.driver.command.Command.block`), the state
-        and the checked frame (pose, linear velocity; None without an arm model) are clear of
-        every limit; then ``prev`` (q_rad, tau_nm of the command sent last) has been overwritten
-        with this command's."""
-        return self._clean(self.thresholds, block, q, qd, T_world_frame, v_m_s, prev, dt_s)
+        and the checked frame (its :class:`FlangeKinematics` updated at this state; None without
+        an arm model) are clear of every limit; then ``prev`` (q_rad, tau_nm of the command sent
+        last) has been overwritten with this command's."""
+        if kinematics is None:
+            return self._clean(self.thresholds, block, q, qd, None, None, 0, prev, dt_s)
+        return self._clean(self.thresholds, block, q, qd, kinematics.JwT, kinematics.p_m, kinematics.ncol, prev, dt_s)

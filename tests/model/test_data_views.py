@@ -1,13 +1,15 @@
 """DataViews: Pinocchio's arrays fetched once follow every later compute (this Pinocchio hands out
-views); where a version copied instead, current() would fetch them fresh each time."""
+views); where a version copied instead, current() would fetch them fresh each time. And the
+safety layer's kinematics, read the same way, against Pinocchio's frame Jacobian."""
 
 from __future__ import annotations
 
 import numpy as np
 import pinocchio as pin
 
-from hlrobot.model.data_views import ModelViews
+from hlrobot.model.data_views import ModelViews, follows_compute
 from hlrobot.model.lwr4 import lwr4_model
+from hlrobot.safety.kinematics import FlangeKinematics
 
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
@@ -57,3 +59,24 @@ def test_the_frame_columns_are_the_joints_that_move_the_frame():
     for fid, n in ((views.ee_fid, views.ncol_ee), (views.elbow_fid, views.ncol_elbow)):
         J = pin.getFrameJacobian(arm.pin_model, arm.pin_data, fid, LWA)
         assert np.abs(J[:, :n]).max(axis=0).min() > 0 and not J[:, n:].any()
+
+
+def test_arrays_copied_on_each_fetch_are_not_taken_for_views():
+    arm = lwr4_model("anthropomorphic")
+    assert not follows_compute(lambda: [arm.pin_data.J.copy()], arm.compute, arm.nq)
+    assert follows_compute(lambda: [arm.pin_data.J], arm.compute, arm.nq)
+
+
+def test_the_safety_kinematics_is_pinocchios_frame_jacobian_and_twist():
+    arm = lwr4_model("anthropomorphic")
+    kin = FlangeKinematics(arm, "flange")
+    assert kin.stable
+    rng = np.random.default_rng(5)
+    for _ in range(5):
+        q, qd = arm.random_configuration(rng), rng.normal(size=7)
+        kin.update(q, qd)
+        J = arm.frame_jacobian(q, "flange")
+        np.testing.assert_allclose(kin.J, J, atol=1e-14)
+        np.testing.assert_allclose(kin.v_m_s, J[:3] @ qd, atol=1e-13)
+        np.testing.assert_allclose(kin.w_rad_s, J[3:] @ qd, atol=1e-13)
+        np.testing.assert_allclose(kin.T_world_frame, arm.fk(q, "flange"), atol=1e-14)

@@ -148,22 +148,25 @@ def test_the_screen_skips_the_checks_on_a_clean_torque_command_and_not_near_a_li
 
 def test_the_screen_refuses_malformed_buffers_by_name():
     scr = TorqueScreen(LIM)
-    blk, q, prev = Command().block, np.zeros(7), np.zeros(14)
+    blk, q, prev, JwT, p = Command().block, np.zeros(7), np.zeros(14), np.zeros((7, 6)), np.zeros(3)
+    clean = scr._clean
     with pytest.raises(ValueError, match="thresholds"):
-        scr._clean(np.zeros(5), blk, q, q, None, None, prev, DT)
+        clean(np.zeros(5), blk, q, q, None, None, 0, prev, DT)
     with pytest.raises(ValueError, match="block"):
-        scr.clean(np.zeros(10), q, q, None, None, prev, DT)
+        clean(scr.thresholds, np.zeros(10), q, q, None, None, 0, prev, DT)
     with pytest.raises(ValueError, match="qd"):
-        scr.clean(blk, q, np.zeros(6), None, None, prev, DT)
-    with pytest.raises(ValueError, match="T"):
-        scr.clean(blk, q, q, np.eye(4)[:, :3].copy(), np.zeros(3), prev, DT)
+        clean(scr.thresholds, blk, q, np.zeros(6), None, None, 0, prev, DT)
+    with pytest.raises(ValueError, match="JwT"):
+        clean(scr.thresholds, blk, q, q, np.zeros((6, 6)), p, 7, prev, DT)
+    with pytest.raises(ValueError, match="ncol"):
+        clean(scr.thresholds, blk, q, q, JwT, p, 8, prev, DT)
     with pytest.raises(ValueError, match="both"):
-        scr.clean(blk, q, q, np.eye(4), None, prev, DT)
+        clean(scr.thresholds, blk, q, q, JwT, None, 7, prev, DT)
     with pytest.raises(ValueError, match="prev"):
-        scr.clean(blk, q, q, None, None, np.zeros(7), DT)
+        clean(scr.thresholds, blk, q, q, None, None, 0, np.zeros(7), DT)
     with pytest.raises(ValueError, match="dt"):
-        scr.clean(blk, q, q, None, None, prev, 0.0)
-    assert scr.clean(blk, q, q, None, None, prev, DT) is True
+        clean(scr.thresholds, blk, q, q, None, None, 0, prev, 0.0)
+    assert clean(scr.thresholds, blk, q, q, JwT, p, 7, prev, DT) is True
 
 
 def test_thresholds_lie_inside_each_limit_and_unbounded_limits_stay_unbounded():
