@@ -139,13 +139,11 @@ class CartesianElbow(TorqueController):
         self._views = ModelViews(model, self.ee_fid, self.elbow_fid) if kernel == "compiled" else None
         self._kernel_scalars = () if self._views is None else (*self._jl_args, self._views.ncol_ee, self._views.ncol_elbow)
         nq = model.nq
-        self._zeros_6xn = np.zeros((6, nq))
         self._zero3 = np.zeros(3)
         self._p_hold = np.zeros(3)
         self._R_hold = np.eye(3)
         self._zero6 = np.zeros(6)
         self._tau = np.zeros(nq)
-        self._q_hold = np.zeros(nq)
         self._T_hold = np.eye(4)
         # last-cycle diagnostics (read by telemetry, not by the loop)
         self.last_ee_error = np.zeros(6)  # e1 [m; rad] (the update computes it in place here)
@@ -153,7 +151,6 @@ class CartesianElbow(TorqueController):
 
     def reset(self, state: RobotState) -> None:
         self._eig[:] = 0.0
-        self._q_hold[:] = state.q_rad
         self._T_hold[:] = self.model.fk(state.q_rad, self.model.pin_model.frames[self.ee_fid].name)
         self._p_hold[:] = self._T_hold[:3, 3]
         self._R_hold[:] = self._T_hold[:3, :3]

@@ -40,6 +40,7 @@ class FlangeKinematics:
             fetched.append(self._fetch())
             return fetched[-1]
 
+        self.stable = True  # while probing: update() reads no view
         self.stable = follows_compute(fetch, self.update, model.nq)
         self.JwT, self.p_m, self._R_T = fetched[0]
 
@@ -51,7 +52,7 @@ class FlangeKinematics:
         m, d = self._model, self._data
         pin.computeJointJacobians(m, d, q_rad)  # includes forward kinematics
         pin.updateFramePlacement(m, d, self._fid)
-        if not getattr(self, "stable", True):  # a Pinocchio that copies: fetch again
+        if not self.stable:  # a Pinocchio that copies: fetch again
             self.JwT, self.p_m, self._R_T = self._fetch()
         self._qd[:] = qd_rad_s
         self._J = self._v = self._w = None
