@@ -5,12 +5,16 @@ The arm is the mock driver integrating the robot's dynamics under the commanded 
 KRC's joint impedance with gravity compensated), so the controller sees the states of a real
 tracking run. Per cycle the benchmark times what the runtime's compute window holds: the
 reference sample, ``controller.update`` (model terms, both tasks, projector) and
-``safety.filter``, and reports each and their sum. Two pacings:
+``safety.filter``, and reports each and their sum. Three passes:
 
 - ``back_to_back``: cycles run one after the other (caches and branch predictors stay warm: the
   cost of the code itself);
-- ``paced``: one cycle per ``cycle_s`` of wall time, sleeping in between, as in a 1 kHz loop (on
-  a virtual machine a CPU that halts between cycles makes the next one slower: see the README).
+- ``paced``: one cycle per ``cycle_s`` of wall time, sleeping in between, as in a 1 kHz loop,
+  with the process as it is (on a virtual machine a CPU that halts between cycles makes the next
+  one slower: see the README);
+- ``paced_session_setup``: the same inside the process set-up a session with this config applies
+  to its loop (:func:`hlrobot.app.session.realtime_settings`: pinned to the loop's CPU, that CPU
+  kept awake where the runtime runs its own emulator, ...; ``process_setup`` says what took effect).
 
 The motion runs back and forth (``--motions``) from the simulator's initial posture.
 """
@@ -23,7 +27,8 @@ from typing import Any
 
 import numpy as np
 
-from hlrobot.app.assembly import build_safety, plugin_of
+from hlrobot.app.assembly import build_safety, plugin_of, simulated_clock
+from hlrobot.app.session import realtime_settings
 from hlrobot.app.standard_motion import standard_motion
 from hlrobot.config import load_app_config
 from hlrobot.control.factory import build_controller
@@ -32,6 +37,7 @@ from hlrobot.control.reference_player import ReferencePlayer
 from hlrobot.driver.command import Command
 from hlrobot.driver.mock import MockDriver
 from hlrobot.driver.state import RobotState
+from hlrobot.runtime.realtime_setup import RealtimeSetup
 from hlrobot.safety.events import SafetyAction
 
 
@@ -98,7 +104,7 @@ def _run(cfg, pacing: str, motions: int, cycle_s: float) -> dict[str, Any]:
 
 
 def run_controller_benchmark(config: Path | str = "configs/sim.yaml", motions: int = 4, paced: bool = True, cycle_s: float = 0.001) -> dict[str, Any]:
-    """See the module docstring. ``paced`` False skips the paced pass."""
+    """See the module docstring. ``paced`` False skips both paced passes."""
     if motions < 1:
         raise ValueError(f"motions must be >= 1, got {motions}")
     cfg = load_app_config(config)
@@ -111,4 +117,7 @@ def run_controller_benchmark(config: Path | str = "configs/sim.yaml", motions: i
     }
     if paced:
         out["paced"] = _run(cfg, "paced", motions, cycle_s)
+        with RealtimeSetup(realtime_settings(cfg, with_sim=simulated_clock(cfg) is not None)) as rt:
+            out["paced_session_setup"] = _run(cfg, "paced", motions, cycle_s)
+            out["paced_session_setup"]["process_setup"] = dict(rt.applied)
     return out

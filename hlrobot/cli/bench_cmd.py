@@ -58,7 +58,7 @@ def _plan_run(args: argparse.Namespace) -> tuple[dict[str, Any], str]:
 def _controller_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--config", default="configs/sim.yaml", help="application config (default configs/sim.yaml)")
     p.add_argument("--motions", type=int, default=4, help="standard test motions, back and forth (default 4: 8 s of cycles)")
-    p.add_argument("--no-paced", action="store_true", help="skip the pass paced at the robot's cycle (only back-to-back cycles)")
+    p.add_argument("--no-paced", action="store_true", help="skip the two passes paced at the robot's cycle (only back-to-back cycles)")
 
 
 def _controller_run(args: argparse.Namespace) -> tuple[dict[str, Any], str]:
