@@ -34,7 +34,7 @@ from hlrobot.model.arm_model import ArmModel, UnknownFrameError
 from hlrobot.planning.avoidance.arm_geometry import ArmClearance, LinkCapsule, human_link_capsules
 from hlrobot.planning.avoidance.problem import AvoidanceProblem, AvoidanceSettings
 from hlrobot.planning.basis.fpca import FpcBasis
-from hlrobot.planning.avoidance.algorithm1 import RoundResult, incremental_plan
+from hlrobot.planning.avoidance.algorithm1 import RoundResult, SkippedRound, incremental_plan
 from hlrobot.planning.avoidance.interior_point import SolveReport, SolverOptions, solve
 from hlrobot.planning.basis.joint_convention import N_JOINTS
 from hlrobot.planning.avoidance.obstacles import Obstacle, obstacle_from_config
@@ -76,6 +76,8 @@ class PlanResult:
         boundary: "rest" or "free".
         refinements: extra solves that lifted a dip below the margin between the solver's samples
             (see :func:`refine_margin`).
+        skipped_rounds: Alg. 1's rounds ruled out before solving (their family cannot clear the
+            obstacles near the goal; :mod:`~hlrobot.planning.avoidance.goal_bound`).
     """
 
     status: PlanStatus
@@ -94,6 +96,7 @@ class PlanResult:
     solve_time_s: float = 0.0
     boundary: str = ""
     refinements: tuple[SolveReport, ...] = ()
+    skipped_rounds: tuple[SkippedRound, ...] = ()
 
     @property
     def ok(self) -> bool:
@@ -130,6 +133,10 @@ class PlanResult:
             "endpoint_error_rad": self.endpoint_error_rad,
             "limit_excess_rad": self.limit_excess_rad,
             "solve_time_s": self.solve_time_s,
+            "skipped_rounds": [
+                {"components": r.n_components, "clearance_bound_m": r.bound.clearance_bound_m, "endpoint_tol_rad": r.bound.tol_rad}
+                for r in self.skipped_rounds
+            ],
             "margin_refinements": [
                 {"clearance_m": _finite_or_none(r.sampled_clearance_m), "iterations": r.iterations, "time_s": r.time_s, "solver_status": r.status}
                 for r in self.refinements
@@ -196,14 +203,14 @@ def plan_task(
     if chosen.raised:
         return PlanResult(
             "solver_failed", chosen.message, None, None, None, inc.n_components, inc.rounds, inc.stop_rule,
-            free_clearance_m=free_check.min_clearance_m, solve_time_s=elapsed, boundary=cfg.boundary,
+            free_clearance_m=free_check.min_clearance_m, solve_time_s=elapsed, boundary=cfg.boundary, skipped_rounds=inc.skipped,
         )
     x, traj, chk, refinements = refine_margin(ctx, inc.param, inc.x)
     X = x.reshape(-1, N_JOINTS)
     return PlanResult(
         chk.status, chk.message, traj, X[0].copy(), X[1:].copy(), inc.n_components, inc.rounds, inc.stop_rule,
         chk.min_clearance_m, chk.per_obstacle_m, free_check.min_clearance_m, chk.endpoint_error_rad, chk.limit_excess_rad,
-        time.perf_counter() - t0, cfg.boundary, refinements,
+        time.perf_counter() - t0, cfg.boundary, refinements, inc.skipped,
     )
 
 

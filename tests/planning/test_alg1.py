@@ -94,11 +94,11 @@ def test_free_motion_collides_and_alg1_clears_it_stopping_by_r_tol(arm, basis, o
     assert res.min_clearance_m >= FAST.clearance_margin_m
     assert res.stop_rule == "r_tol"
     r = [x.solve.residual for x in res.rounds]
-    assert [x.n_components for x in res.rounds] == list(range(1, len(r) + 1))
+    # M = 1 clears only by missing the goal (goal_bound rules it out): enrollment solves from M = 2, from Eq. 3
+    assert [x.n_components for x in res.skipped_rounds] == [1] and res.rounds[0].warm_start == "eq3"
+    assert [x.n_components for x in res.rounds] == list(range(2, len(r) + 2))
     # a round that starts at the previous optimum (which reached the goal) is never worse
     assert all(b.solve.residual <= a.solve.residual + 1e-12 for a, b in zip(res.rounds, res.rounds[1:]) if b.warm_start == "previous")
-    # M = 1 clears only by missing the goal: round 2 starts from Eq. 3 again (not from that optimum)
-    assert res.rounds[0].solve.endpoint_error_rad > FAST.endpoint_tol_rad and res.rounds[1].warm_start == "eq3"
     assert res.rounds[-1].improvement <= FAST.r_tol < res.rounds[-2].improvement
     # the last enrollment did not pay for itself: the plan is the round before it
     assert res.n_components == res.rounds[-2].n_components
@@ -107,11 +107,12 @@ def test_free_motion_collides_and_alg1_clears_it_stopping_by_r_tol(arm, basis, o
     np.testing.assert_allclose(res.trajectory.qd(t), 0.0, atol=1e-9)  # rest boundaries by construction
     s = res.summary()
     assert s["components_enrolled"] == res.n_components and len(s["rounds"]) == len(res.rounds)
+    assert [x["components"] for x in s["skipped_rounds"]] == [1]
 
 
 def test_alg1_stops_at_s_max(arm, basis, obstacles):
     res = plan_task(TASK, obstacles, basis, arm, dataclasses.replace(FAST, max_components=2, r_tol=0.0), LINKS)
-    assert res.stop_rule == "s_max" and [x.n_components for x in res.rounds] == [1, 2]
+    assert res.stop_rule == "s_max" and [x.n_components for x in res.skipped_rounds] == [1] and [x.n_components for x in res.rounds] == [2]
     assert res.n_components == 2 and res.alpha.shape == (2, 7)
 
 

@@ -150,3 +150,34 @@ def test_potential_is_finite_and_pushes_out_when_penetrating():
     assert obstacle_potential(d - 0.05, 0.002, 0.01).value > pot.value
     empty = obstacle_potential(np.zeros((0, 5, 2)), 0.002, 0.01)
     assert empty.value == 0.0
+
+
+def test_reach_bounds_bound_how_far_a_joint_step_moves_each_frame(arm):
+    """|p(q') - p(q)| <= sum_j R[f, j] |q'_j - q_j| for any two configurations (what goal_bound relies on)."""
+    frames = ["shoulder", "elbow", "wrist", "tool", "world"]
+    kin = ChainKinematics(arm, frames)
+    R = kin.reach_bounds_m()
+    assert R.shape == (len(frames), 7) and (R >= 0.0).all()
+    assert (R[frames.index("world")] == 0.0).all()
+    rng = np.random.default_rng(3)
+    q = rng.uniform(-2.0, 2.0, (400, 7))
+    dq = rng.uniform(-0.5, 0.5, (400, 7)) * (rng.random((400, 7)) < 0.5)  # some joints still
+    p0, p1 = kin.evaluate(q).positions_m, kin.evaluate(q + dq).positions_m
+    moved = np.linalg.norm(p1 - p0, axis=2)  # (F, N)
+    bound = np.abs(dq) @ R.T  # (N, F)
+    assert (moved <= bound.T + 1e-12).all()
+    # a joint whose column is zero does not move the frame; a frame's own Jacobian stays within its bound
+    J = kin.evaluate(q).jacobians  # (F, N, 3, 7)
+    assert (np.linalg.norm(J, axis=2) <= R[:, None, :] + 1e-12).all()
+    assert np.all((R == 0.0) <= (np.abs(J).max(axis=(1, 2)) == 0.0))
+    # and the bound is not vacuous: the tool's reach from joint 1 is the arm's length, not more
+    assert 0.5 < R[frames.index("tool"), 0] < 1.5
+
+
+def test_link_reach_bounds_are_those_of_the_link_ends(arm):
+    cl = ArmClearance(arm, LINKS, [])
+    R = ChainKinematics(arm, ["shoulder", "elbow", "wrist", "tool"]).reach_bounds_m()
+    Rl = cl.link_reach_bounds_m()
+    assert Rl.shape == (3, 2, 7)
+    np.testing.assert_array_equal(Rl[1, 0], R[1])  # forearm's a end: the elbow
+    np.testing.assert_array_equal(Rl[2, 1], R[3])  # hand's b end: the tool

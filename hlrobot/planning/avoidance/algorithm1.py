@@ -30,6 +30,14 @@ the round before it is returned (fewer components, the paper's reason to enroll
 incrementally); at S_max, the last round. If the round so chosen failed (the solver raised,
 or its optimum violates the clearance constraint), the best round is returned instead:
 rounds that satisfy the constraint first, then the lowest residual.
+
+A round that would start from Eq. 3's weights is skipped when it provably cannot clear the
+obstacles within ``endpoint_tol_rad`` of the goal (:mod:`~hlrobot.planning.avoidance.goal_bound`:
+with M = 1 the endpoints fix the motion): its optimum would miss the goal or violate the
+clearance, and the next round would start from Eq. 3 again, which it now does at once. On the
+paper's T.1 that is the first round (Eq. 3 is 34 mm inside the can; within 1e-3 rad of the goal
+the family keeps at best -28 mm): a third of the planning time. The last round Alg. 1 may run
+(S_max) is never skipped, so the enrollment always solves at least one round.
 """
 
 from __future__ import annotations
@@ -40,6 +48,7 @@ from typing import Literal
 import numpy as np
 
 from hlrobot.planning.avoidance.arm_geometry import ArmClearance
+from hlrobot.planning.avoidance.goal_bound import GoalBound, goal_bound
 from hlrobot.planning.avoidance.problem import AvoidanceProblem, AvoidanceSettings
 from hlrobot.planning.basis.fpca import FpcBasis
 from hlrobot.planning.avoidance.interior_point import SolveReport, SolverOptions, keep_start_if_worse, solve
@@ -63,6 +72,14 @@ class RoundResult:
 
 
 @dataclass(frozen=True)
+class SkippedRound:
+    """A round with M components not solved: its family cannot clear the obstacles near the goal."""
+
+    n_components: int
+    bound: GoalBound
+
+
+@dataclass(frozen=True)
 class IncrementalResult:
     """Alg. 1's outcome.
 
@@ -72,6 +89,7 @@ class IncrementalResult:
         chosen_round: 0-based index into ``rounds``.
         rounds: every round.
         stop_rule: "r_tol", "s_max" or "solver_failed" (the solver raised in the last round).
+        skipped: the rounds ruled out before solving (see module docs).
     """
 
     param: SplineParameterization
@@ -79,6 +97,7 @@ class IncrementalResult:
     chosen_round: int
     rounds: tuple[RoundResult, ...]
     stop_rule: StopRule
+    skipped: tuple[SkippedRound, ...] = ()
 
     @property
     def n_components(self) -> int:
@@ -108,12 +127,14 @@ def incremental_plan(
     rest: RestBoundary | None = None,
     q_limits_rad: tuple[np.ndarray, np.ndarray] | None = None,
     endpoint_tol_rad: float = np.inf,
+    skip_unreachable: bool = True,
 ) -> IncrementalResult:
     """Run Alg. 1 from ``x_init`` (flat, ``m_init`` components) up to ``s_max`` components.
 
     ``rest`` composes every round's Eq. 1 with the rest correction; ``q_limits_rad`` are the
     (lower, upper) joint limits [rad]; a round whose optimum misses q0 or q_fin by more than
-    ``endpoint_tol_rad`` hands the next round ``x_init`` (see module docs).
+    ``endpoint_tol_rad`` hands the next round ``x_init`` (see module docs); ``skip_unreachable``
+    skips the rounds from ``x_init`` that cannot reach the goal within it (False: solve them).
     """
     if not 1 <= m_init <= s_max <= basis.n_components:
         raise ValueError(f"need 1 <= m_init ({m_init}) <= s_max ({s_max}) <= the basis's K ({basis.n_components})")
@@ -124,6 +145,7 @@ def incremental_plan(
     if x.shape != ((m_init + 1) * N_JOINTS,):
         raise ValueError(f"x_init: shape {x.shape}, expected ({(m_init + 1) * N_JOINTS},) for {m_init} components")
     rounds: list[RoundResult] = []
+    skipped: list[SkippedRound] = []
     params: list[SplineParameterization] = []
     r_prev = np.inf
     m = m_init
@@ -134,6 +156,13 @@ def incremental_plan(
         if rest is not None:
             param = param.with_rest(rest)
         problem = AvoidanceProblem(param, clearance, q0_rad, q_fin_rad, settings, q_limits_rad)
+        if warm == "eq3" and skip_unreachable and m < s_max and np.isfinite(endpoint_tol_rad):
+            bound = goal_bound(problem, endpoint_tol_rad)
+            if bound is not None and bound.rules_out(settings.margin_m):
+                skipped.append(SkippedRound(m, bound))
+                x = np.concatenate([x_init, np.zeros((m + 1 - m_init) * N_JOINTS)])
+                m += 1
+                continue
         if warm == "previous":
             rep = keep_start_if_worse(problem, x, solve(problem, x, options.warm()), settings.margin_m, CONSTRAINT_TOL_M)
         else:
@@ -156,7 +185,7 @@ def incremental_plan(
         x = np.concatenate([base, np.zeros(N_JOINTS)])  # alpha_{M+1} enters with zero weight
         m += 1
     k = _choose(rounds, stop, settings.margin_m)
-    return IncrementalResult(params[k], rounds[k].solve.x, k, tuple(rounds), stop)
+    return IncrementalResult(params[k], rounds[k].solve.x, k, tuple(rounds), stop, tuple(skipped))
 
 
 def _choose(rounds: list[RoundResult], stop: StopRule, margin_m: float) -> int:

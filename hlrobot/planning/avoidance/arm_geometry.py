@@ -96,6 +96,16 @@ class ArmClearance:
     def n_obstacles(self) -> int:
         return len(self.obstacles)
 
+    def link_reach_bounds_m(self) -> np.ndarray:
+        """(L, 2, nq): :meth:`ChainKinematics.reach_bounds_m` of each link's two end frames (a, b).
+
+        A link's clearance to a convex obstacle moves no more than the farther of its two ends
+        (the closest point of the segment is a convex combination of them), so along a straight
+        path from q to q' it changes by at most max over the ends of sum_j R[l, end, j] |q'_j - q_j|.
+        """
+        R = self.kinematics.reach_bounds_m()
+        return np.stack([R[self._ia], R[self._ib]], axis=1)
+
     def segments(self, q_rad: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Link end points a, b, each (N, L, 3) [m], at joint samples (N, nq)."""
         fb = self.kinematics.evaluate(q_rad)

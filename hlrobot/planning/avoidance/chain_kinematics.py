@@ -92,6 +92,22 @@ class ChainKinematics:
         self._k_links = np.array([float(link) for link, _ in self._frame_spec])
         self._k_X = np.ascontiguousarray(np.stack([X for _, X in self._frame_spec]))
 
+    def reach_bounds_m(self) -> np.ndarray:
+        """(F, nq): an upper bound, over every configuration, of the distance from frame f to the
+        origin of joint j [m] (0 where joint j does not move the frame).
+
+        Joint i's origin sits at a fixed offset t_i from joint i-1's frame and a frame at a fixed
+        offset from its link, so |p_f - o_j| <= sum_{i=j+1..link} |t_i| + |offset_f|. Joint j moves
+        the frame at |z_j x (p_f - o_j)| <= that per radian: along any straight path from q to q',
+        the frame moves at most sum_j R[f, j] |q'_j - q_j|.
+        """
+        steps = np.linalg.norm(self._origins[:, :3, 3], axis=1)  # |t_i|
+        R = np.zeros((len(self.frames), self.nq))
+        for f, (link, X) in enumerate(self._frame_spec):
+            for j in range(link + 1):  # link < 0 (world, base): no joint moves the frame
+                R[f, j] = steps[j + 1 : link + 1].sum() + np.linalg.norm(X[:3, 3])
+        return R
+
     def evaluate(self, q_rad: np.ndarray) -> FrameBatch:
         """Positions and Jacobians of the frames at every row of ``q_rad`` (N, nq)."""
         q = np.asarray(q_rad, dtype=float)
