@@ -167,6 +167,49 @@ def test_the_compiled_search_finds_the_same_closest_points_as_its_numpy_definiti
     assert ((compiled >= 0.0) & (compiled <= 1.0)).all()
 
 
+@pytest.mark.parametrize("within", [None, 0.0, 0.05, 0.3])
+def test_the_compiled_segment_distance_is_its_numpy_definition(within):
+    """_segment_kernel.distance: the whole of segment_distance for boxes and cylinders (far and near, inside, degenerate)."""
+    from hlrobot.planning.avoidance import obstacles as ob
+
+    rng = np.random.default_rng(11)
+    for obs in shapes()[2:]:
+        a = obs.center_m + rng.normal(size=(6, 50, 3)) * 0.3
+        b = a + rng.normal(size=(6, 50, 3)) * 0.2
+        b[0, :5] = a[0, :5]  # degenerate segments (points)
+        a[1, :10] = obs.center_m + rng.normal(size=(10, 3)) * 0.02  # segments starting inside
+        previous = ob.use_compiled_search(True)
+        try:
+            compiled = obs.segment_distance(a, b, within)
+            ob.use_compiled_search(False)
+            reference = obs.segment_distance(a, b, within)
+        finally:
+            ob.use_compiled_search(previous)
+        for field in ("distance_m", "u", "gradient", "grad_a", "grad_b"):
+            got, want = getattr(compiled, field), getattr(reference, field)
+            assert got.shape == want.shape, field
+            np.testing.assert_allclose(got, want, rtol=0, atol=1e-12, err_msg=f"{obs.kind} {field} within={within}")
+
+
+def test_the_compiled_segment_distance_refuses_malformed_buffers():
+    from hlrobot.planning.avoidance import _segment_kernel as k
+
+    a = np.zeros((4, 3))
+    out = [np.empty(4), np.empty(4), np.empty((4, 3)), np.empty((4, 3)), np.empty((4, 3))]
+    args = [k.BOX, np.ones(3), np.zeros(3), np.eye(3), a, a, -1.0, *out, 24]
+    k.distance(*args)
+    with pytest.raises(TypeError, match="13 arguments"):
+        k.distance(*args[:-1])
+    with pytest.raises(ValueError, match="unknown kind"):
+        k.distance(7, *args[1:])
+    with pytest.raises(ValueError, match="iterations"):
+        k.distance(*args[:-1], 1000)
+    with pytest.raises(ValueError, match="distance: b must be"):
+        k.distance(*args[:5], np.zeros((3, 3)), *args[6:])
+    with pytest.raises(ValueError, match="distance: out_gb must be"):
+        k.distance(*args[:11], np.empty((4, 3), dtype=np.float32), 24)
+
+
 def test_the_value_only_sdf_is_the_sdf():
     rng = np.random.default_rng(3)
     for obs in shapes():

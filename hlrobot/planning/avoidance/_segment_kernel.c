@@ -10,6 +10,13 @@
  *   kind 0 box (size = full edge lengths x y z), 1 cylinder (size = radius, height, unused);
  *   center (3), rotation (3 x 3, world from local, row-major), a, b (n x 3 world points),
  *   out_u (n): where on each segment a-b the sdf is smallest, in [0, 1].
+ *
+ * distance(kind, size, center, rotation, a, b, within, out_d, out_u, out_g, out_ga, out_gb, iterations)
+ *   the whole of Obstacle.segment_distance for a box or cylinder (the same steps as the numpy
+ *   form: the bounding-sphere test against ``within`` (< 0: search every segment), the sdf and
+ *   its gradient at the closest point, the envelope-theorem end gradients and, for a far segment,
+ *   the chain rule through the point nearest the centre); out_d, out_u (n), out_g, out_ga, out_gb (n x 3).
+ *   After the search this replaced ~30 numpy calls per obstacle and evaluation (0.17-0.20 ms).
  */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
@@ -70,6 +77,46 @@ static double search(value_fn f, const double *size, const double *a, const doub
     if (fu < fb) { best = u; fb = fu; }
     if (f1e < fb) best = 1.0;
     return best;
+}
+
+#define TINY 1e-12
+
+/* sdf and gradient in the local frame, as Box._local_sdf / Cylinder._local_sdf */
+static double box_sdf(const double *p, const double *half, double *g) {
+    double q[3], s[3], qo2 = 0.0, m = -INFINITY;
+    int face = 0;
+    for (int i = 0; i < 3; i++) {
+        s[i] = p[i] >= 0.0 ? 1.0 : -1.0;
+        q[i] = fabs(p[i]) - half[i];
+        if (q[i] > m) { m = q[i]; face = i; }
+        if (q[i] > 0.0) qo2 += q[i] * q[i];
+    }
+    double outside = sqrt(qo2), inside = m < 0.0 ? m : 0.0;
+    if (outside > 0.0) {
+        double den = outside > TINY ? outside : TINY;
+        for (int i = 0; i < 3; i++) g[i] = s[i] * (q[i] > 0.0 ? q[i] : 0.0) / den;
+    } else {
+        for (int i = 0; i < 3; i++) g[i] = i == face ? s[i] : 0.0;
+    }
+    return outside + inside;
+}
+
+static double cylinder_sdf(const double *p, const double *size, double *g) {
+    double rho = sqrt(p[0] * p[0] + p[1] * p[1]);
+    double rx = 1.0, ry = 0.0;
+    if (rho > TINY) { rx = p[0] / rho; ry = p[1] / rho; }
+    double dr = rho - size[0], dz = fabs(p[2]) - 0.5 * size[1], sz = p[2] >= 0.0 ? 1.0 : -1.0;
+    double out_r = dr > 0.0 ? dr : 0.0, out_z = dz > 0.0 ? dz : 0.0;
+    double outside = hypot(out_r, out_z), m = dr > dz ? dr : dz;
+    if (outside > 0.0) {
+        double scale = 1.0 / (outside > TINY ? outside : TINY);
+        g[0] = rx * out_r * scale; g[1] = ry * out_r * scale; g[2] = sz * out_z * scale;
+    } else if (dr >= dz) { /* inside, nearer the mantle */
+        g[0] = rx; g[1] = ry; g[2] = 0.0;
+    } else { /* inside, nearer a cap */
+        g[0] = 0.0; g[1] = 0.0; g[2] = sz;
+    }
+    return outside + (m < 0.0 ? m : 0.0);
 }
 
 static int get(PyObject *obj, Py_buffer *b, Py_ssize_t n, int writable, const char *name) {
@@ -136,7 +183,106 @@ e1:
     return NULL;
 }
 
+static int get_d(PyObject *obj, Py_buffer *b, Py_ssize_t n, int writable, const char *name) {
+    return get_float64(obj, b, n, writable, "distance", name);
+}
+
+static PyObject *distance(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
+    (void)self;
+    if (nargs != 13) {
+        PyErr_Format(PyExc_TypeError, "distance(kind, size, center, rotation, a, b, within, out_d, out_u, out_g, out_ga, out_gb, iterations) takes 13 arguments, got %zd", nargs);
+        return NULL;
+    }
+    long kind = PyLong_AsLong(args[0]);
+    double within = PyFloat_AsDouble(args[6]);
+    long iterations = PyLong_AsLong(args[12]);
+    if (PyErr_Occurred()) return NULL;
+    if (kind != KIND_BOX && kind != KIND_CYLINDER) {
+        PyErr_Format(PyExc_ValueError, "distance: unknown kind %ld (0 box, 1 cylinder)", kind);
+        return NULL;
+    }
+    if (iterations < 0 || iterations > 200) {
+        PyErr_Format(PyExc_ValueError, "distance: iterations %ld not allowed; allowed: 0 to 200", iterations);
+        return NULL;
+    }
+    Py_buffer buf[11];
+    int held = 0;
+    if (get_d(args[1], &buf[held], 3, 0, "size") < 0) goto fail;
+    held++;
+    if (get_d(args[2], &buf[held], 3, 0, "center") < 0) goto fail;
+    held++;
+    if (get_d(args[3], &buf[held], 9, 0, "rotation") < 0) goto fail;
+    held++;
+    if (get_d(args[8], &buf[held], -1, 1, "out_u") < 0) goto fail;
+    held++;
+    Py_ssize_t n = buf[3].len / (Py_ssize_t)sizeof(double);
+    {
+        PyObject *rest[7] = {args[4], args[5], args[7], args[9], args[10], args[11], NULL};
+        const char *names[6] = {"a", "b", "out_d", "out_g", "out_ga", "out_gb"};
+        const Py_ssize_t sizes[6] = {3 * n, 3 * n, n, 3 * n, 3 * n, 3 * n};
+        for (int k = 0; k < 6; k++) {
+            if (get_d(rest[k], &buf[held], sizes[k], k >= 2, names[k]) < 0) goto fail;
+            held++;
+        }
+    }
+    const double *size = buf[0].buf, *c = buf[1].buf, *R = buf[2].buf, *A = buf[4].buf, *B = buf[5].buf;
+    double *U = buf[3].buf, *D = buf[6].buf, *G = buf[7].buf, *GA = buf[8].buf, *GB = buf[9].buf;
+    double half[3] = {0.5 * size[0], 0.5 * size[1], 0.5 * size[2]};
+    const double *sz = kind == KIND_BOX ? half : size;
+    value_fn f = kind == KIND_BOX ? box_value : cylinder_value;
+    double bounding = kind == KIND_BOX ? sqrt(half[0] * half[0] + half[1] * half[1] + half[2] * half[2]) : hypot(size[0], 0.5 * size[1]);
+    for (Py_ssize_t i = 0; i < n; i++) {
+        const double *a = A + 3 * i, *b = B + 3 * i;
+        double ab[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+        double ca[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+        double den = ab[0] * ab[0] + ab[1] * ab[1] + ab[2] * ab[2];
+        if (den < TINY) den = TINY;
+        double u = 0.0;
+        int far = 0;
+        if (within >= 0.0) { /* bounding-sphere test at the point nearest the centre */
+            u = (ca[0] * ab[0] + ca[1] * ab[1] + ca[2] * ab[2]) / den;
+            u = u < 0.0 ? 0.0 : (u > 1.0 ? 1.0 : u);
+            double e[3] = {a[0] + u * ab[0] - c[0], a[1] + u * ab[1] - c[1], a[2] + u * ab[2] - c[2]};
+            far = sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]) - bounding >= within;
+        }
+        if (!far) {
+            double al[3], abl[3];
+            for (int j = 0; j < 3; j++) {
+                al[j] = (a[0] - c[0]) * R[j] + (a[1] - c[1]) * R[3 + j] + (a[2] - c[2]) * R[6 + j];
+                abl[j] = (b[0] - c[0]) * R[j] + (b[1] - c[1]) * R[3 + j] + (b[2] - c[2]) * R[6 + j] - al[j];
+            }
+            u = search(f, sz, al, abl, (int)iterations);
+        }
+        double pl[3], gl[3], g[3];
+        for (int j = 0; j < 3; j++)
+            pl[j] = (a[0] + u * ab[0] - c[0]) * R[j] + (a[1] + u * ab[1] - c[1]) * R[3 + j] + (a[2] + u * ab[2] - c[2]) * R[6 + j];
+        D[i] = kind == KIND_BOX ? box_sdf(pl, half, gl) : cylinder_sdf(pl, size, gl);
+        for (int j = 0; j < 3; j++) g[j] = gl[0] * R[3 * j] + gl[1] * R[3 * j + 1] + gl[2] * R[3 * j + 2];
+        U[i] = u;
+        for (int j = 0; j < 3; j++) {
+            G[3 * i + j] = g[j];
+            GA[3 * i + j] = (1.0 - u) * g[j];
+            GB[3 * i + j] = u * g[j];
+        }
+        if (far && u > 0.0 && u < 1.0) { /* chain rule through u = ((c - a) . ab) / |ab|^2 */
+            double gd = g[0] * ab[0] + g[1] * ab[1] + g[2] * ab[2];
+            for (int j = 0; j < 3; j++) {
+                double du_db = ca[j] / den - 2.0 * u * ab[j] / den;
+                double du_da = -ca[j] / den - ab[j] / den + 2.0 * u * ab[j] / den;
+                GA[3 * i + j] += gd * du_da;
+                GB[3 * i + j] += gd * du_db;
+            }
+        }
+    }
+    for (int k = held - 1; k >= 0; k--) PyBuffer_Release(&buf[k]);
+    Py_RETURN_NONE;
+fail:
+    for (int k = held - 1; k >= 0; k--) PyBuffer_Release(&buf[k]);
+    return NULL;
+}
+
 static PyMethodDef methods[] = {
+    {"distance", (PyCFunction)(void (*)(void))distance, METH_FASTCALL, "Obstacle.segment_distance of a box or cylinder (see the module source)."},
     {"argmin", (PyCFunction)(void (*)(void))argmin, METH_FASTCALL, "Golden-section argmin of a box's or cylinder's sdf along segments (see the module source)."},
     {NULL, NULL, 0, NULL},
 };

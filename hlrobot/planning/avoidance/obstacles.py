@@ -17,8 +17,9 @@ one minimum: spheres and capsules have it in closed form (point-segment, segment
 boxes and cylinders find it by a vectorized golden-section search (``GOLDEN_ITERATIONS``
 steps: the bracket shrinks to 0.618^n of the segment, 1e-5 of it by default -- a few
 micrometres for an arm link, and the distance error is second order in that at an interior
-minimum; the segment's ends are checked exactly; the search runs in C, ``_segment_kernel.c``,
-with this module's numpy form as its definition: ``use_compiled_search(False)``). The derivative of the minimum w.r.t. the segment's ends is
+minimum; the segment's ends are checked exactly; the search -- and for boxes and cylinders the
+whole segment distance with its gradients -- runs in C, ``_segment_kernel.c``, with this
+module's numpy form as its definition: ``use_compiled_search(False)``). The derivative of the minimum w.r.t. the segment's ends is
 (1 - u*) g and u* g, g = grad sdf(p(u*)) (envelope theorem).
 """
 
@@ -127,6 +128,8 @@ class Obstacle:
         how the point nearest to the centre moves along the segment).
         """
         a, b = np.asarray(a_m, dtype=float), np.asarray(b_m, dtype=float)
+        if _compiled and self._kernel_kind is not None and a.size and (exact_within_m is None or exact_within_m >= 0.0):
+            return self._compiled_distance(a, b, exact_within_m)
         ab = b - a
         if exact_within_m is None or not self._searched:
             u = self._segment_argmin(a, b)
@@ -190,6 +193,24 @@ class Obstacle:
     def _local_value(self, p: np.ndarray) -> np.ndarray:
         """sdf without its gradient, local frame (subclasses override when that is cheaper)."""
         return self._local_sdf(p)[0]
+
+    #: the compiled kernel's kind for this shape (None: the numpy form)
+    _kernel_kind: ClassVar[int | None] = None
+
+    def _kernel_size(self) -> np.ndarray:
+        raise NotImplementedError
+
+    def _compiled_distance(self, a: np.ndarray, b: np.ndarray, exact_within_m: float | None) -> SegmentDistance:
+        """segment_distance in C (``_segment_kernel.distance``: the same steps as the numpy form)."""
+        a = np.ascontiguousarray(np.broadcast_to(a, np.broadcast_shapes(a.shape, b.shape)))
+        b = np.ascontiguousarray(np.broadcast_to(b, a.shape))
+        lead = a.shape[:-1]
+        d, u = np.empty(lead), np.empty(lead)
+        g, ga, gb = np.empty(a.shape), np.empty(a.shape), np.empty(a.shape)
+        within = -1.0 if exact_within_m is None else float(exact_within_m)
+        _segment_kernel.distance(self._kernel_kind, self._kernel_size(), self.center_m, np.ascontiguousarray(self.rotation), a, b, within,
+                                 d, u, g, ga, gb, GOLDEN_ITERATIONS)
+        return SegmentDistance(d, u, g, ga, gb)
 
     def _compiled_argmin(self, kind: int, size: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         a = np.ascontiguousarray(a, dtype=float)
@@ -283,10 +304,15 @@ class Cylinder(Obstacle):
         g[..., :2] = np.where(cap[..., None], 0.0, g[..., :2])
         return d, g
 
+    _kernel_kind: ClassVar[int | None] = None if _segment_kernel is None else _segment_kernel.CYLINDER
+
+    def _kernel_size(self) -> np.ndarray:
+        return np.array([self.radius_m, self.length_m, 0.0])
+
     def _segment_argmin(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         if not _compiled:
             return super()._segment_argmin(a, b)
-        return self._compiled_argmin(_segment_kernel.CYLINDER, np.array([self.radius_m, self.length_m, 0.0]), a, b)
+        return self._compiled_argmin(_segment_kernel.CYLINDER, self._kernel_size(), a, b)
 
     def _local_value(self, p: np.ndarray) -> np.ndarray:
         # sqrt(x^2 + y^2) rather than hypot (no overflow at metre scale; hypot costs ~20 ns in C)
@@ -321,10 +347,15 @@ class Box(Obstacle):
         g_in = s * (np.arange(3) == face[..., None])
         return outside + inside, np.where(is_out[..., None], g_out, g_in)
 
+    _kernel_kind: ClassVar[int | None] = None if _segment_kernel is None else _segment_kernel.BOX
+
+    def _kernel_size(self) -> np.ndarray:
+        return np.asarray(self.size_m, dtype=float)
+
     def _segment_argmin(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         if not _compiled:
             return super()._segment_argmin(a, b)
-        return self._compiled_argmin(_segment_kernel.BOX, np.asarray(self.size_m, dtype=float), a, b)
+        return self._compiled_argmin(_segment_kernel.BOX, self._kernel_size(), a, b)
 
     def _local_value(self, p: np.ndarray) -> np.ndarray:
         q = np.abs(p) - self._half
