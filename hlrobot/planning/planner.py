@@ -50,7 +50,8 @@ CHECK_RATE_HZ = 1000.0
 LIMIT_CHECK_TOL_RAD = 1e-4
 #: at most this many re-solves lift an inter-sample dip below the margin (refine_margin)
 MARGIN_REFINEMENTS = 2
-#: a dip below the margin larger than this [m] is not a sampling effect
+#: a dip below the margin up to this [m] is always refined; a larger one only when the motion
+#: between the solver's samples can explain it (:func:`sampling_dip_m`)
 MAX_REFINED_DIP_M = 0.01
 #: what a re-solve adds to the dip [m]
 REFINE_EXTRA_M = 0.001
@@ -221,8 +222,9 @@ def refine_margin(
     solver's samples, solve again from ``x`` with the constraint raised by the dip (+1 mm).
 
     The solver's constraint is on a soft minimum over ``n_samples`` times, which is below the
-    hard minimum there; between two samples the distance can still dip lower. A dip larger
-    than ``MAX_REFINED_DIP_M`` is not a sampling effect, and is left to the checks.
+    hard minimum there; between two samples the distance can still dip lower, by at most
+    :func:`sampling_dip_m`. A dip larger than that and than ``MAX_REFINED_DIP_M`` is not a
+    sampling effect, and is left to the checks.
     """
     traj = param.trajectory(x, ctx.duration_s)
     chk = ctx.checker.check(traj)
@@ -232,7 +234,7 @@ def refine_margin(
         if chk.min_clearance_m is None:
             break
         dip = ctx.settings.margin_m - chk.min_clearance_m  # below the configured margin on the check grid
-        if dip <= 0.0 or dip > MAX_REFINED_DIP_M:
+        if dip <= 0.0 or dip > max(MAX_REFINED_DIP_M, sampling_dip_m(ctx.clearance, traj, settings.n_samples)):
             break
         settings = dataclasses.replace(settings, margin_m=settings.margin_m + dip + REFINE_EXTRA_M)
         problem = AvoidanceProblem(param, ctx.clearance, ctx.q0, ctx.q_fin, settings, ctx.limits)
@@ -245,6 +247,23 @@ def refine_margin(
         if cand_chk.status == "ok" or (cand_chk.min_clearance_m or -np.inf) > chk.min_clearance_m:
             x, traj, chk = rep.x, cand, cand_chk
     return x, traj, chk, tuple(reports)
+
+
+def sampling_dip_m(clearance: ArmClearance, traj: JointTrajectory, n_samples: int) -> float:
+    """How far the clearance of ``traj`` can dip between two neighbouring of ``n_samples``
+    equally spaced times below the lower of their two values [m].
+
+    A link's clearance to a convex obstacle changes by no more than its farther end moves, so
+    between samples t_k and t_k+1 it stays above min(d_k, d_k+1) - L / 2, with L the longest
+    path any link end travels from t_k to t_k+1 (measured on the 1 kHz check grid).
+    """
+    n = max(int(round(traj.duration_s * CHECK_RATE_HZ)) + 1, 201)
+    a, b = clearance.segments(traj.q(np.linspace(0.0, traj.duration_s, n)))
+    ends = np.concatenate([a, b], axis=1)  # (n, 2L, 3)
+    path = np.concatenate([np.zeros((1, ends.shape[1])), np.cumsum(np.linalg.norm(np.diff(ends, axis=0), axis=2), axis=0)])
+    idx = np.linspace(0.0, n - 1.0, n_samples)
+    marks = np.stack([np.interp(idx, np.arange(n), path[:, e]) for e in range(ends.shape[1])])  # (2L, n_samples)
+    return float(0.5 * np.diff(marks, axis=1).max())
 
 
 @dataclass(frozen=True, eq=False)

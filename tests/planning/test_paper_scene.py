@@ -17,7 +17,7 @@ from conftest import REPO
 human_arm = pytest.importorskip("hlrobot.model.human_arm", reason="the human arm model is not in this checkout yet")
 
 from hlrobot.planning.avoidance.obstacles import Box, Cylinder, obstacle_from_config  # noqa: E402
-from hlrobot.planning.planner import plan_task, planning_context  # noqa: E402
+from hlrobot.planning.planner import CHECK_RATE_HZ, plan_task, planning_context, sampling_dip_m  # noqa: E402
 from hlrobot.planning.motion.point_to_point import plan_point_to_point  # noqa: E402
 from hlrobot.planning.task_setup import load_planning_inputs  # noqa: E402
 
@@ -111,3 +111,25 @@ def test_coarse_samples_still_give_clear_plans(inputs, n_samples):
     assert res.min_clearance_m >= cfg.clearance_margin_m
     for r in res.refinements:
         assert not r.raised
+
+
+@pytest.mark.parametrize("n_samples", [11, 21, 101])
+def test_between_samples_the_clearance_dips_no_further_than_sampling_dip_m(inputs, n_samples):
+    """What refine_margin relies on to tell a sampling dip from a violation: on the 1 kHz grid, between
+    two neighbouring solver samples the clearance stays above the lower of their two values minus the bound."""
+    for name in inputs.tasks:
+        ctx = planning_context(inputs.task(name), inputs.scene("paper"), inputs.human_model, inputs.planner)
+        traj = plan_point_to_point(inputs.basis, ctx.q0, ctx.q_fin, ctx.duration_s, boundary="rest").trajectory
+        dip = sampling_dip_m(ctx.clearance, traj, n_samples)
+        assert 0.0 < dip < 0.5
+        n = max(int(round(traj.duration_s * CHECK_RATE_HZ)) + 1, 201)
+        d = ctx.clearance.evaluate(traj.q(np.linspace(0.0, traj.duration_s, n)), jacobian=False).distance_m  # (O, n, L)
+        k = np.round(np.linspace(0.0, n - 1.0, n_samples)).astype(int)
+        worst = 0.0
+        for lo, hi in zip(k[:-1], k[1:]):
+            ends = np.minimum(d[:, lo], d[:, hi])  # (O, L)
+            between = d[:, lo : hi + 1].min(axis=1)
+            worst = max(worst, float((ends - between).max()))
+        assert worst <= dip + 1e-9, name
+        if n_samples == 11 and name == "T1":  # T.1's free motion crosses both obstacles: 42 of at most 70 mm
+            assert worst > 0.3 * dip
