@@ -133,3 +133,32 @@ def test_between_samples_the_clearance_dips_no_further_than_sampling_dip_m(input
         assert worst <= dip + 1e-9, name
         if n_samples == 11 and name == "T1":  # T.1's free motion crosses both obstacles: 42 of at most 70 mm
             assert worst > 0.3 * dip
+
+
+def test_a_pass_that_leaves_a_joint_range_stops_early_and_ends_with_the_same_plan(inputs):
+    """T.1's first solved round: the shoulder's first joint leaves its range at the third iteration
+    and ends 0.23 rad outside it; stopping that pass there and restarting with its limits gives the
+    same optimum as running the pass out (the restarted pass is the same solve)."""
+    from hlrobot.planning.avoidance import interior_point
+    from hlrobot.planning import planner as planner_module
+
+    task, scene = inputs.task("T1"), inputs.scene("paper")
+    cfg = dataclasses.replace(inputs.planner, n_samples=101)  # the shipped setting
+    original = planner_module.planning_context
+    results = {}
+    for excess in (interior_point.SolverOptions().early_limit_excess_rad, 1e9):
+        def context(*a, excess=excess, **k):  # type: ignore[no-untyped-def]
+            ctx = original(*a, **k)
+            return dataclasses.replace(ctx, options=dataclasses.replace(ctx.options, early_limit_excess_rad=excess))
+        planner_module.planning_context = context
+        try:
+            results[excess] = plan_task(task, scene, inputs.basis, inputs.human_model, cfg)
+        finally:
+            planner_module.planning_context = original
+    early, full = results.values()
+    assert early.status == full.status == "ok"
+    assert early.rounds[0].solve.limit_joints == full.rounds[0].solve.limit_joints == (0,)
+    assert early.rounds[0].solve.iterations < full.rounds[0].solve.iterations - 20
+    np.testing.assert_allclose(early.trajectory.coef, full.trajectory.coef, atol=1e-9)
+    with pytest.raises(ValueError, match="early_limit_excess_rad.*allowed"):
+        interior_point.SolverOptions(early_limit_excess_rad=0.0)

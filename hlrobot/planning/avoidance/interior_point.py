@@ -9,7 +9,10 @@ constraint costs the interior-point method slack variables and work. So a solve 
 the limit constraints (:meth:`~hlrobot.planning.avoidance.problem.AvoidanceProblem.limit_constraint`)
 of the joints whose start trajectory comes within ``limit_band_rad`` of a limit only; if
 its result leaves another joint's range at any sample, that joint's limits are added and
-the solve is repeated (at most ``MAX_LIMIT_PASSES`` passes).
+the solve is repeated (at most ``MAX_LIMIT_PASSES`` passes). A pass whose iterate leaves the
+range of a joint without limit constraints by more than ``early_limit_excess_rad`` stops
+there, as its result would (on the paper's T.1 the shoulder's first joint leaves its range at
+the third iteration and ends 0.23 rad outside it at the 48th), unless it is the last pass.
 """
 
 from __future__ import annotations
@@ -50,12 +53,15 @@ class SolverOptions:
     #: on 50 random scenes 8 % fewer warm-round iterations, the same plans)
     warm_barrier_parameter: float = 1e-4
     warm_tr_radius: float = 0.1
+    #: a pass stops early once an iterate leaves a joint's range by more than this [rad] (its limits
+    #: are added and the solve restarted; see module docs)
+    early_limit_excess_rad: float = 0.3
 
     def __post_init__(self) -> None:
         if not isinstance(self.max_iterations, (int, np.integer)) or self.max_iterations < 1:
             raise ValueError(f"max_iterations {self.max_iterations!r} not allowed; allowed: an integer >= 1")
         for key in ("gtol", "xtol", "barrier_tol", "initial_barrier_parameter", "initial_tr_radius", "limit_band_rad",
-                    "warm_barrier_parameter", "warm_tr_radius"):
+                    "warm_barrier_parameter", "warm_tr_radius", "early_limit_excess_rad"):
             v = getattr(self, key)
             if not (np.isfinite(v) and v > 0.0):
                 raise ValueError(f"SolverOptions.{key} {v!r} not allowed; allowed: a number > 0")
@@ -109,7 +115,7 @@ def solve(problem: AvoidanceProblem, x0: np.ndarray, options: SolverOptions) -> 
     x = start
     active = _near_limits(problem, start, options.limit_band_rad)
     status, message, nit, viol = -1, "", 0, np.nan
-    for _ in range(MAX_LIMIT_PASSES):
+    for attempt in range(MAX_LIMIT_PASSES):
         cons = []
         if problem.n_clearance_constraints:
             cons.append(problem.clearance_constraint())
@@ -123,8 +129,9 @@ def solve(problem: AvoidanceProblem, x0: np.ndarray, options: SolverOptions) -> 
                 warnings.simplefilter("ignore", UserWarning)
                 # every pass starts from x0: the previous pass's optimum lies outside the limits
                 # just added, and the interior-point iterations recover poorly from there
+                watch = None if attempt == MAX_LIMIT_PASSES - 1 else _LimitWatch(problem, active, options.early_limit_excess_rad)
                 res = minimize(
-                    problem.cost, start, jac=True, method="trust-constr", hess=BFGS(), constraints=cons,
+                    problem.cost, start, jac=True, method="trust-constr", hess=BFGS(), constraints=cons, callback=watch,
                     options={"maxiter": int(options.max_iterations), "gtol": options.gtol, "xtol": options.xtol,
                              "barrier_tol": options.barrier_tol, "sparse_jacobian": False,
                              "initial_barrier_parameter": options.initial_barrier_parameter,
@@ -174,6 +181,24 @@ def keep_start_if_worse(problem: AvoidanceProblem, x0: np.ndarray, report: Solve
         sampled_clearance_m=float(ev0.clearances.distance_m.min()) if ev0.clearances.distance_m.size else float("inf"),
         message=report.message + f"; kept the start (the solve ended at {report.residual:.3e}, above its start)",
     )
+
+
+class _LimitWatch:
+    """trust-constr's callback: stop the pass once an iterate leaves the range of a joint outside
+    ``active`` by more than ``excess_rad``."""
+
+    def __init__(self, problem: AvoidanceProblem, active: set[int], excess_rad: float) -> None:
+        self.problem, self.excess_rad = problem, excess_rad
+        self.watched = None if problem.q_limits is None else np.array([j not in active for j in range(problem.q_limits[0].size)])
+
+    def __call__(self, intermediate_result) -> None:  # type: ignore[no-untyped-def]
+        if self.watched is None or not self.watched.any():
+            return
+        lo, hi = (np.asarray(v, dtype=float) for v in self.problem.q_limits)  # type: ignore[union-attr]
+        q = self.problem.samples.values(np.asarray(intermediate_result.x, dtype=float))
+        excess = np.maximum(q - hi, lo - q).max(axis=0)
+        if (excess[self.watched] > self.excess_rad).any():
+            raise StopIteration
 
 
 def _near_limits(problem: AvoidanceProblem, x: np.ndarray, band_rad: float) -> set[int]:
