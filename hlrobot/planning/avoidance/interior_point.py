@@ -28,6 +28,10 @@ from scipy.optimize import BFGS, minimize
 from hlrobot.planning.avoidance.problem import AvoidanceProblem
 
 MAX_LIMIT_PASSES = 3
+#: how trust-constr factors the constraint Jacobian for its projections: scipy picks QR with
+#: column pivoting for dense Jacobians and iteratively refines its projections; the SVD is as
+#: exact for these dozen rows and cheaper (paper's T.1: 121 -> 107 ms, the same plan to 1e-12)
+FACTORIZATION = "SVDFactorization"
 #: joint-limit excess [rad] that counts as a violation (solver tolerance)
 LIMIT_TOL_RAD = 1e-6
 
@@ -135,7 +139,7 @@ def solve(problem: AvoidanceProblem, x0: np.ndarray, options: SolverOptions) -> 
                     options={"maxiter": int(options.max_iterations), "gtol": options.gtol, "xtol": options.xtol,
                              "barrier_tol": options.barrier_tol, "sparse_jacobian": False,
                              "initial_barrier_parameter": options.initial_barrier_parameter,
-                             "initial_tr_radius": options.initial_tr_radius},
+                             "initial_tr_radius": options.initial_tr_radius, "factorization_method": FACTORIZATION},
                 )
         except (ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:
             status, message = -1, f"trust-constr raised {type(exc).__name__}: {exc}"
