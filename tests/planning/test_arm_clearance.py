@@ -72,6 +72,34 @@ def test_the_c_kernel_refuses_malformed_buffers():
             _chain_kernel.chain(*args)
     with pytest.raises(TypeError, match="8 arguments"):
         _chain_kernel.chain(*ok[:7])
+    g, J, out = np.zeros((4, 3)), np.zeros((4, 3, 7)), np.empty((4, 7))
+    _chain_kernel.pullback(g, g, J, J, out)
+    for i, bad, word in [(0, np.zeros((4, 2)), "grad_a"), (1, np.zeros(3), "grad_b"), (2, np.zeros((4, 3, 6)), "jac_a"),
+                         (3, np.zeros((4, 3, 7), dtype=np.float32), "jac_b"), (4, np.empty(30), "out")]:
+        args = [g, g, J, J, out]
+        args[i] = bad
+        with pytest.raises(ValueError, match=f"pullback: {word}"):
+            _chain_kernel.pullback(*args)
+    with pytest.raises(TypeError, match="5 arguments"):
+        _chain_kernel.pullback(g, g, J, J)
+
+
+def test_end_pullback_is_its_numpy_definition():
+    from hlrobot.planning.avoidance.chain_kinematics import end_pullback
+
+    rng = np.random.default_rng(5)
+    ga, gb = rng.normal(size=(2, 101, 3, 3))
+    ja, jb = rng.normal(size=(2, 101, 3, 3, 7))
+    previous = use_compiled_chain(True)
+    try:
+        fast = end_pullback(ga, gb, ja, jb)
+        use_compiled_chain(False)
+        slow = end_pullback(ga, gb, ja, jb)
+    finally:
+        use_compiled_chain(previous)
+    assert fast.shape == slow.shape == (101, 3, 7)
+    np.testing.assert_allclose(fast, slow, rtol=0, atol=1e-13)
+    np.testing.assert_allclose(slow[7, 2], ga[7, 2] @ ja[7, 2] + gb[7, 2] @ jb[7, 2], atol=1e-14)
 
 
 def test_unknown_frame_names_the_valid_ones(arm):

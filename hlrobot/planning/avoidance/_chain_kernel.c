@@ -13,6 +13,10 @@
  *   frame_links (nf, float64 holding integers: -2 world, -1 base, i >= 0 the link after joint i),
  *   frame_X (nf x 16: the frame in its link); out_pos (nf x n x 3) [m],
  *   out_jac (nf x n x 3 x nq) [m/rad], the column of joint i: z_i x (p - o_i) for i <= link, else 0.
+ *
+ * pullback(grad_a, grad_b, jac_a, jac_b, out)
+ *   out[i] = grad_a[i] @ jac_a[i] + grad_b[i] @ jac_b[i]: grad_* (n x 3), jac_* (n x 3 x nq),
+ *   out (n x nq) -- the joint gradient of a function of two points (ArmClearance's distances).
  */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
@@ -149,7 +153,52 @@ e0:
     return ret;
 }
 
+static PyObject *pullback(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
+    (void)self;
+    if (nargs != 5) {
+        PyErr_Format(PyExc_TypeError, "pullback(grad_a, grad_b, jac_a, jac_b, out) takes 5 arguments, got %zd", nargs);
+        return NULL;
+    }
+    Py_buffer b[5];
+    int held = 0;
+    if (get_float64(args[0], &b[0], -1, 0, "pullback", "grad_a") < 0) return NULL;
+    held = 1;
+    Py_ssize_t n = b[0].len / (Py_ssize_t)sizeof(double) / 3;
+    if (b[0].len != n * 3 * (Py_ssize_t)sizeof(double)) {
+        PyErr_SetString(PyExc_ValueError, "pullback: grad_a must be n x 3 float64");
+        goto fail;
+    }
+    if (get_float64(args[4], &b[1], -1, 1, "pullback", "out") < 0) goto fail;
+    held = 2;
+    Py_ssize_t nq = n ? b[1].len / (Py_ssize_t)sizeof(double) / n : 0;
+    if (n && (nq < 1 || nq > MAX_JOINTS || b[1].len != n * nq * (Py_ssize_t)sizeof(double))) {
+        PyErr_Format(PyExc_ValueError, "pullback: out must be n x nq float64 with n = %zd and 1 <= nq <= %d", n, MAX_JOINTS);
+        goto fail;
+    }
+    const char *names[3] = {"grad_b", "jac_a", "jac_b"};
+    const Py_ssize_t sizes[3] = {3 * n, 3 * n * nq, 3 * n * nq};
+    for (int k = 0; k < 3; k++) {
+        if (get_float64(args[k + 1], &b[held], sizes[k], 0, "pullback", names[k]) < 0) goto fail;
+        held++;
+    }
+    {
+        const double *ga = b[0].buf, *gb = b[2].buf, *ja = b[3].buf, *jb = b[4].buf;
+        double *out = b[1].buf;
+        for (Py_ssize_t i = 0; i < n; i++) {
+            const double *A = ja + 3 * nq * i, *Bm = jb + 3 * nq * i, *u = ga + 3 * i, *v = gb + 3 * i;
+            for (Py_ssize_t j = 0; j < nq; j++)
+                out[nq * i + j] = u[0] * A[j] + u[1] * A[nq + j] + u[2] * A[2 * nq + j] + v[0] * Bm[j] + v[1] * Bm[nq + j] + v[2] * Bm[2 * nq + j];
+        }
+    }
+    for (int k = held - 1; k >= 0; k--) PyBuffer_Release(&b[k]);
+    Py_RETURN_NONE;
+fail:
+    for (int k = held - 1; k >= 0; k--) PyBuffer_Release(&b[k]);
+    return NULL;
+}
+
 static PyMethodDef methods[] = {
+    {"pullback", (PyCFunction)(void (*)(void))pullback, METH_FASTCALL, "d/dq of functions of segment ends: grad_a @ jac_a + grad_b @ jac_b per row (see the module source)."},
     {"chain", (PyCFunction)(void (*)(void))chain, METH_FASTCALL, "Frame positions and position Jacobians on a revolute chain over joint samples (see the module source)."},
     {NULL, NULL, 0, NULL},
 };

@@ -23,7 +23,7 @@ from typing import Sequence
 import numpy as np
 
 from hlrobot.model.arm_model import ArmModel
-from hlrobot.planning.avoidance.chain_kinematics import ChainKinematics
+from hlrobot.planning.avoidance.chain_kinematics import ChainKinematics, end_pullback
 from hlrobot.planning.avoidance.obstacles import Obstacle
 
 #: radii [m] of the human arm's capsules: upper arm, forearm, hand (see module docs)
@@ -135,5 +135,5 @@ class ArmClearance:
             dist[o] = sd.distance_m - self._radii
             closest[o] = a + sd.u[..., None] * (b - a)
             if jacobian:
-                jac[o] = np.einsum("nli,nlij->nlj", sd.grad_a, ja) + np.einsum("nli,nlij->nlj", sd.grad_b, jb)  # type: ignore[index]
+                jac[o] = end_pullback(sd.grad_a, sd.grad_b, ja, jb)  # type: ignore[index]
         return Clearances(dist, jac, closest)

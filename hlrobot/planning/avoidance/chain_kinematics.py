@@ -145,6 +145,17 @@ class ChainKinematics:
         return FrameBatch(pos, jac)
 
 
+def end_pullback(grad_a: np.ndarray, grad_b: np.ndarray, jac_a: np.ndarray, jac_b: np.ndarray) -> np.ndarray:
+    """d/dq of a function of two points from its gradients w.r.t. them (..., 3) and their
+    position Jacobians (..., 3, nq): grad_a @ jac_a + grad_b @ jac_b, shape (..., nq)."""
+    if _compiled and grad_a.size:
+        out = np.empty(jac_a.shape[:-2] + jac_a.shape[-1:])
+        _chain_kernel.pullback(np.ascontiguousarray(grad_a), np.ascontiguousarray(grad_b), np.ascontiguousarray(jac_a),
+                               np.ascontiguousarray(jac_b), out)
+        return out
+    return np.einsum("...i,...ij->...j", grad_a, jac_a) + np.einsum("...i,...ij->...j", grad_b, jac_b)
+
+
 def _rotation_batch(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
     """(N, 4, 4) rotations by ``angle`` about the unit ``axis`` (Rodrigues)."""
     k = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])
