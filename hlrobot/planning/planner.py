@@ -46,6 +46,8 @@ from hlrobot.planning.motion.synthesis import JointTrajectory
 PlanStatus = Literal["ok", "infeasible", "solver_failed", "invalid_input"]
 #: rate of the final checks (the controller's rate) [Hz]
 CHECK_RATE_HZ = 1000.0
+#: the final checks search closest points on the segments that may come within this of an obstacle [m] (PlanChecker)
+CHECK_EXACT_WITHIN_M = 0.1
 #: slack of the final joint-limit check [rad]
 LIMIT_CHECK_TOL_RAD = 1e-4
 #: at most this many re-solves lift an inter-sample dip below the margin (refine_margin)
@@ -339,7 +341,15 @@ class TrajectoryCheck:
 
 
 class PlanChecker:
-    """The final checks of a trajectory on the 1 kHz grid (exact distances, limits, endpoints)."""
+    """The final checks of a trajectory on the 1 kHz grid (exact distances, limits, endpoints).
+
+    Only the smallest distance to each obstacle matters, so the closest points are searched
+    only on the link segments that may come within ``CHECK_EXACT_WITHIN_M`` of it (a bounding
+    sphere test; the others take an upper bound, see
+    :meth:`~hlrobot.planning.avoidance.obstacles.Obstacle.segment_distance`). Every one of those
+    is at least that far, so a minimum below it is exact; an obstacle whose minimum is not is
+    searched again within that minimum, which makes it exact too.
+    """
 
     def __init__(
         self,
@@ -354,6 +364,13 @@ class PlanChecker:
         self.clearance, self.obstacles, self.limits = clearance, list(obstacles), limits
         self.q0, self.qf, self.margin_m, self.endpoint_tol_rad = q0, qf, margin_m, endpoint_tol_rad
 
+    def _distances(self, q: np.ndarray) -> np.ndarray:
+        d = self.clearance.evaluate(q, jacobian=False, exact_within_m=CHECK_EXACT_WITHIN_M).distance_m
+        for i, far in enumerate(d.reshape(len(d), -1).min(axis=1) >= CHECK_EXACT_WITHIN_M):
+            if far:  # the bound may be attained by a segment that was not searched: search within it
+                d[i] = self.clearance.evaluate(q, jacobian=False, exact_within_m=float(d[i].min()), only=(i,)).distance_m[0]
+        return d
+
     def check(self, traj: JointTrajectory) -> TrajectoryCheck:
         n = max(int(round(traj.duration_s * CHECK_RATE_HZ)) + 1, 201)
         t = np.linspace(0.0, traj.duration_s, n)
@@ -365,7 +382,7 @@ class PlanChecker:
         per: dict[str, float] = {}
         dmin = None
         if self.obstacles:
-            d = self.clearance.evaluate(q, jacobian=False).distance_m  # (O, N, L)
+            d = self._distances(q)  # (O, N, L), each obstacle's minimum exact
             for i, o in enumerate(self.obstacles):
                 per[o.name or f"obstacle_{i}"] = float(d[i].min())
             dmin = float(d.min())

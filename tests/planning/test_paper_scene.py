@@ -162,3 +162,29 @@ def test_a_pass_that_leaves_a_joint_range_stops_early_and_ends_with_the_same_pla
     np.testing.assert_allclose(early.trajectory.coef, full.trajectory.coef, atol=1e-9)
     with pytest.raises(ValueError, match="early_limit_excess_rad.*allowed"):
         interior_point.SolverOptions(early_limit_excess_rad=0.0)
+
+
+def test_the_final_check_reports_each_obstacles_exact_minimum(inputs):
+    """PlanChecker searches closest points only near each obstacle; its minima are the exhaustive search's."""
+    from hlrobot.config.tasks import ObstacleConfig
+    from hlrobot.planning.planner import CHECK_EXACT_WITHIN_M
+
+    rng = np.random.default_rng(4)
+    for name in inputs.tasks:
+        base = planning_context(inputs.task(name), [], inputs.human_model, inputs.planner)
+        traj = plan_point_to_point(inputs.basis, base.q0, base.q_fin, base.duration_s, boundary="rest").trajectory
+        hand = base.clearance.segments(traj.q(np.array([0.5 * traj.duration_s])))[1][0, -1]
+        scene = []
+        for k, offset in enumerate([0.0, 0.05, 0.12, 0.6, 2.5]):  # through the arm, near, about the band, far, very far
+            kind = ("sphere", "box", "cylinder")[k % 3]
+            size = {"sphere": {"radius_m": 0.05}, "box": {"size_m": (0.1, 0.08, 0.12)}, "cylinder": {"radius_m": 0.04, "length_m": 0.1}}[kind]
+            center = hand + (offset + 0.06) * rng.normal(size=3) / np.sqrt(3.0) if offset else hand
+            scene.append(ObstacleConfig(kind=kind, center_m=tuple(center), name=f"o{k}", **size))
+        ctx = planning_context(inputs.task(name), scene, inputs.human_model, inputs.planner)
+        chk = ctx.checker.check(traj)
+        q = traj.q(np.linspace(0.0, traj.duration_s, max(int(round(traj.duration_s * 1000.0)) + 1, 201)))
+        exact = ctx.clearance.evaluate(q, jacobian=False).distance_m
+        for i, o in enumerate(scene):
+            assert chk.per_obstacle_m[o.name] == pytest.approx(float(exact[i].min()), abs=1e-9), (name, o.name)
+        assert max(chk.per_obstacle_m.values()) > CHECK_EXACT_WITHIN_M  # some obstacle took the second search
+        assert chk.min_clearance_m == pytest.approx(float(exact.min()), abs=1e-9)

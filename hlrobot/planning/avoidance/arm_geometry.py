@@ -112,8 +112,10 @@ class ArmClearance:
         p = fb.positions_m.transpose(1, 0, 2)
         return p[:, self._ia], p[:, self._ib]
 
-    def evaluate(self, q_rad: np.ndarray, jacobian: bool = True, exact_within_m: float | None = None) -> Clearances:
-        """Clearances at joint samples ``q_rad`` (N, nq) to every obstacle.
+    def evaluate(
+        self, q_rad: np.ndarray, jacobian: bool = True, exact_within_m: float | None = None, only: Sequence[int] | None = None
+    ) -> Clearances:
+        """Clearances at joint samples ``q_rad`` (N, nq) to every obstacle (or to those at the indices ``only``).
 
         ``exact_within_m``: see :meth:`~hlrobot.planning.avoidance.obstacles.Obstacle.segment_distance`
         (the link radius is added to it); None: exact for every link and sample.
@@ -122,14 +124,15 @@ class ArmClearance:
         p = fb.positions_m.transpose(1, 0, 2)  # (N, F, 3)
         a, b = p[:, self._ia], p[:, self._ib]  # (N, L, 3)
         n, nl = a.shape[:2]
-        no = len(self.obstacles)
+        chosen = self.obstacles if only is None else tuple(self.obstacles[i] for i in only)
+        no = len(chosen)
         dist = np.empty((no, n, nl))
         closest = np.empty((no, n, nl, 3))
         jac = np.empty((no, n, nl, self.kinematics.nq)) if jacobian else None
         if jacobian:
             J = fb.jacobians.transpose(1, 0, 2, 3)  # (N, F, 3, nq)
             ja, jb = J[:, self._ia], J[:, self._ib]
-        for o, obs in enumerate(self.obstacles):
+        for o, obs in enumerate(chosen):
             within = None if exact_within_m is None else exact_within_m + float(self._radii.max())
             sd = obs.segment_distance(a, b, within)
             dist[o] = sd.distance_m - self._radii
