@@ -39,6 +39,9 @@ def test_batched_fk_matches_arm_model(arm, chain_impl):
         for f, name in enumerate(frames):
             np.testing.assert_allclose(fb.positions_m[f, k], arm.fk(q[k], name)[:3, 3], atol=1e-12)
             np.testing.assert_allclose(fb.jacobians[f, k], arm.frame_jacobian(q[k], name)[:3], atol=1e-12)
+    np.testing.assert_array_equal(ck.positions_m(q), fb.positions_m)  # the positions-only call: the same numbers
+    with pytest.raises(ValueError, match="q_rad: shape"):
+        ck.positions_m(q[:, :6])
 
 
 def test_the_c_kernel_agrees_with_the_numpy_definition(arm):

@@ -12,7 +12,8 @@
  *   parent link), axes (nq x 3, unit, in the joint frame), q (n x nq) [rad];
  *   frame_links (nf, float64 holding integers: -2 world, -1 base, i >= 0 the link after joint i),
  *   frame_X (nf x 16: the frame in its link); out_pos (nf x n x 3) [m],
- *   out_jac (nf x n x 3 x nq) [m/rad], the column of joint i: z_i x (p - o_i) for i <= link, else 0.
+ *   out_jac (nf x n x 3 x nq) [m/rad], the column of joint i: z_i x (p - o_i) for i <= link, else 0;
+ *   or None: positions only.
  *
  * pullback(grad_a, grad_b, jac_a, jac_b, out)
  *   out[i] = grad_a[i] @ jac_a[i] + grad_b[i] @ jac_b[i]: grad_* (n x 3), jac_* (n x 3 x nq),
@@ -75,15 +76,17 @@ static void compute(const double *Twb, const double *origins, const double *axes
         for (int f = 0; f < nf; f++) {
             int link = (int)links[f];
             double *p = pos + ((Py_ssize_t)f * n + k) * 3;
-            double *J = jac + ((Py_ssize_t)f * n + k) * 3 * nq;
-            memset(J, 0, 3 * (size_t)nq * sizeof(double));
             if (link == -2) {
                 p[0] = p[1] = p[2] = 0.0;
+                if (jac != NULL) memset(jac + ((Py_ssize_t)f * n + k) * 3 * nq, 0, 3 * (size_t)nq * sizeof(double));
                 continue;
             }
             const double *B = link == -1 ? Twb : link_T[link];
             const double *x = X + 16 * f;
             for (int r = 0; r < 3; r++) p[r] = B[4 * r] * x[3] + B[4 * r + 1] * x[7] + B[4 * r + 2] * x[11] + B[4 * r + 3];
+            if (jac == NULL) continue;
+            double *J = jac + ((Py_ssize_t)f * n + k) * 3 * nq;
+            memset(J, 0, 3 * (size_t)nq * sizeof(double));
             for (int i = 0; i <= link; i++) {
                 double d0 = p[0] - o[i][0], d1 = p[1] - o[i][1], d2 = p[2] - o[i][2];
                 J[0 * nq + i] = z[i][1] * d2 - z[i][2] * d1;
@@ -131,11 +134,12 @@ static PyObject *chain(PyObject *self, PyObject *const *args, Py_ssize_t nargs) 
     }
     if (get(args[5], &bX, 16 * nf, 0, "frame_X") < 0) goto e4;
     if (get(args[6], &bp, nf * n * 3, 1, "out_pos") < 0) goto e5;
-    if (get(args[7], &bj, nf * n * 3 * nq, 1, "out_jac") < 0) goto e6;
-    compute(bT.buf, bO.buf, bA.buf, bq.buf, n, (int)nq, bl.buf, bX.buf, (int)nf, bp.buf, bj.buf);
+    int with_jac = args[7] != Py_None;
+    if (with_jac && get(args[7], &bj, nf * n * 3 * nq, 1, "out_jac") < 0) goto e6;
+    compute(bT.buf, bO.buf, bA.buf, bq.buf, n, (int)nq, bl.buf, bX.buf, (int)nf, bp.buf, with_jac ? bj.buf : NULL);
     Py_INCREF(Py_None);
     ret = Py_None;
-    PyBuffer_Release(&bj);
+    if (with_jac) PyBuffer_Release(&bj);
 e6:
     PyBuffer_Release(&bp);
 e5:

@@ -108,8 +108,7 @@ class ArmClearance:
 
     def segments(self, q_rad: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Link end points a, b, each (N, L, 3) [m], at joint samples (N, nq)."""
-        fb = self.kinematics.evaluate(q_rad)
-        p = fb.positions_m.transpose(1, 0, 2)
+        p = self.kinematics.positions_m(q_rad).transpose(1, 0, 2)
         return p[:, self._ia], p[:, self._ib]
 
     def evaluate(
@@ -120,8 +119,8 @@ class ArmClearance:
         ``exact_within_m``: see :meth:`~hlrobot.planning.avoidance.obstacles.Obstacle.segment_distance`
         (the link radius is added to it); None: exact for every link and sample.
         """
-        fb = self.kinematics.evaluate(q_rad)
-        p = fb.positions_m.transpose(1, 0, 2)  # (N, F, 3)
+        fb = self.kinematics.evaluate(q_rad) if jacobian else None
+        p = (fb.positions_m if fb is not None else self.kinematics.positions_m(q_rad)).transpose(1, 0, 2)  # (N, F, 3)
         a, b = p[:, self._ia], p[:, self._ib]  # (N, L, 3)
         n, nl = a.shape[:2]
         chosen = self.obstacles if only is None else tuple(self.obstacles[i] for i in only)
@@ -129,7 +128,7 @@ class ArmClearance:
         dist = np.empty((no, n, nl))
         closest = np.empty((no, n, nl, 3))
         jac = np.empty((no, n, nl, self.kinematics.nq)) if jacobian else None
-        if jacobian:
+        if fb is not None:
             J = fb.jacobians.transpose(1, 0, 2, 3)  # (N, F, 3, nq)
             ja, jb = J[:, self._ia], J[:, self._ib]
         for o, obs in enumerate(chosen):

@@ -108,11 +108,24 @@ class ChainKinematics:
                 R[f, j] = steps[j + 1 : link + 1].sum() + np.linalg.norm(X[:3, 3])
         return R
 
-    def evaluate(self, q_rad: np.ndarray) -> FrameBatch:
-        """Positions and Jacobians of the frames at every row of ``q_rad`` (N, nq)."""
+    def positions_m(self, q_rad: np.ndarray) -> np.ndarray:
+        """(F, N, 3): the positions of :meth:`evaluate` without the Jacobians [m]."""
+        q = self._checked(q_rad)
+        if _compiled and len(q):
+            pos = np.empty((len(self.frames), len(q), 3))
+            _chain_kernel.chain(self._k_T, self._k_origins, self._k_axes, np.ascontiguousarray(q), self._k_links, self._k_X, pos, None)
+            return pos
+        return self.evaluate(q).positions_m
+
+    def _checked(self, q_rad: np.ndarray) -> np.ndarray:
         q = np.asarray(q_rad, dtype=float)
         if q.ndim != 2 or q.shape[1] != self.nq:
             raise ValueError(f"q_rad: shape {q.shape}, expected (N, {self.nq})")
+        return q
+
+    def evaluate(self, q_rad: np.ndarray) -> FrameBatch:
+        """Positions and Jacobians of the frames at every row of ``q_rad`` (N, nq)."""
+        q = self._checked(q_rad)
         n = len(q)
         if _compiled and n:
             nf = len(self.frames)
