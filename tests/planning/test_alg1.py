@@ -222,3 +222,23 @@ def test_warm_options_start_with_a_small_barrier_and_trust_region():
     assert w.initial_tr_radius == o.warm_tr_radius < o.initial_tr_radius
     with pytest.raises(ValueError, match="warm_tr_radius.*allowed"):
         interior_point.SolverOptions(warm_tr_radius=0.0)
+
+
+def _report(residual: float, endpoint_error_rad: float, clearance_m: float, status: int = 1) -> interior_point.SolveReport:
+    return interior_point.SolveReport(np.zeros(14), residual, endpoint_error_rad, clearance_m, clearance_m, status, "", 10, 10, 0.01, 0.0, ())
+
+
+def test_a_chosen_round_that_misses_the_goal_counts_as_failed():
+    """R_tol points at the round before the last; when that one misses the goal by more than endpoint_tol
+    (the final checks would refuse it) and the last reaches it, the last is returned."""
+    from hlrobot.planning.avoidance.algorithm1 import RoundResult, _choose
+
+    rounds = [RoundResult(2, _report(3.5e-5, 2.4e-3, 0.0303), np.inf), RoundResult(3, _report(1.8e-5, 5.8e-4, 0.0317), 1.7e-5)]
+    assert _choose(rounds, "r_tol", 0.03, 1e-3) == 1
+    assert _choose(rounds, "r_tol", 0.03, np.inf) == 0  # no endpoint tolerance: Alg. 1's rule as printed
+    assert _choose(rounds, "r_tol", 0.03, 3e-3) == 0  # both reach the goal: the round before the stop
+    # neither reaches it: the lowest residual among those that clear (the final checks will say why)
+    rounds[1] = RoundResult(3, _report(1.8e-5, 2.0e-3, 0.0317), 1.7e-5)
+    assert _choose(rounds, "r_tol", 0.03, 1e-3) == 1
+    rounds[1] = RoundResult(3, _report(1.8e-5, 5.8e-4, 0.0100), 1.7e-5)  # reaches the goal but not clear
+    assert _choose(rounds, "r_tol", 0.03, 1e-3) == 0

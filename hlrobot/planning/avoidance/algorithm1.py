@@ -28,8 +28,11 @@ which.
 The result: when R_tol stops the enrollment, the last component did not pay for itself, so
 the round before it is returned (fewer components, the paper's reason to enroll
 incrementally); at S_max, the last round. If the round so chosen failed (the solver raised,
-or its optimum violates the clearance constraint), the best round is returned instead:
-rounds that satisfy the constraint first, then the lowest residual.
+its optimum violates the clearance constraint, or misses q0 or q_fin by more than
+``endpoint_tol_rad``: the planner's final checks would refuse it), the best round is returned
+instead: rounds that did not fail first, then the lowest residual. (On 100 random scenes, seed
+0, three plans were refused for a goal missed by 2-4e-3 rad at M = 2 while the round with M = 3,
+which R_tol judged not worth its component, reached the goal within 6e-4 rad.)
 
 A round that would start from Eq. 3's weights is skipped when it provably cannot clear the
 obstacles within ``endpoint_tol_rad`` of the goal (:mod:`~hlrobot.planning.avoidance.goal_bound`:
@@ -184,15 +187,15 @@ def incremental_plan(
         base = rep.x if warm == "previous" else np.concatenate([x_init, np.zeros((m - m_init) * N_JOINTS)])
         x = np.concatenate([base, np.zeros(N_JOINTS)])  # alpha_{M+1} enters with zero weight
         m += 1
-    k = _choose(rounds, stop, settings.margin_m)
+    k = _choose(rounds, stop, settings.margin_m, endpoint_tol_rad)
     return IncrementalResult(params[k], rounds[k].solve.x, k, tuple(rounds), stop, tuple(skipped))
 
 
-def _choose(rounds: list[RoundResult], stop: StopRule, margin_m: float) -> int:
+def _choose(rounds: list[RoundResult], stop: StopRule, margin_m: float, endpoint_tol_rad: float) -> int:
     """The round before an R_tol stop, else the last; the best one if that one failed (see module docs)."""
     def ok(i: int) -> bool:
         s = rounds[i].solve
-        return not s.raised and s.clearance_m >= margin_m - CONSTRAINT_TOL_M
+        return not s.raised and s.clearance_m >= margin_m - CONSTRAINT_TOL_M and s.endpoint_error_rad <= endpoint_tol_rad
 
     k = len(rounds) - 2 if stop == "r_tol" and len(rounds) > 1 else len(rounds) - 1
     if ok(k):
