@@ -12,7 +12,6 @@ import numpy as np
 import pytest
 
 from hlrobot.config.planner import PlannerConfig
-from hlrobot.config.tasks import TaskConfig
 from hlrobot.model.lwr4 import lwr4_model
 from hlrobot.planning.avoidance import interior_point
 from hlrobot.planning.avoidance.arm_geometry import ArmClearance, LinkCapsule
@@ -24,11 +23,8 @@ from hlrobot.planning.planner import plan_task
 from hlrobot.planning.motion.point_to_point import plan_point_to_point
 from hlrobot.planning.motion.rest_boundary import RestBoundary
 from hlrobot.planning.basis.spline_space import SplineSpace
+from stand_in_arm import LINKS, Q0, QF, TASK
 
-LINKS = (LinkCapsule("shoulder", "elbow", 0.06), LinkCapsule("elbow", "wrist", 0.05), LinkCapsule("wrist", "flange", 0.04))
-Q0 = np.array([-1.0, 0.6, 0.0, -1.2, 0.0, 0.5, 0.0])
-QF = np.array([1.0, 0.6, 0.0, -1.2, 0.0, 0.5, 0.0])
-TASK = TaskConfig(q0_rad=tuple(Q0), q_fin_rad=tuple(QF), duration_s=2.0)
 FAST = PlannerConfig(n_samples=41)
 
 

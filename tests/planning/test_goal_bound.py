@@ -8,23 +8,20 @@ import numpy as np
 import pytest
 
 from hlrobot.config.planner import PlannerConfig
-from hlrobot.config.tasks import TaskConfig
 from hlrobot.model.lwr4 import lwr4_model
 from hlrobot.planning.avoidance.algorithm1 import incremental_plan
-from hlrobot.planning.avoidance.arm_geometry import ArmClearance, LinkCapsule
+from hlrobot.planning.avoidance.arm_geometry import ArmClearance
 from hlrobot.planning.avoidance.goal_bound import goal_bound
 from hlrobot.planning.avoidance.interior_point import SolverOptions
-from hlrobot.planning.avoidance.obstacles import Box, Cylinder
+from hlrobot.planning.avoidance.obstacles import Cylinder
 from hlrobot.planning.avoidance.problem import AvoidanceProblem, AvoidanceSettings
 from hlrobot.planning.basis.basis_io import default_basis
 from hlrobot.planning.motion.parameterization import fpc_parameterization
 from hlrobot.planning.motion.point_to_point import plan_point_to_point
 from hlrobot.planning.motion.rest_boundary import RestBoundary
 from hlrobot.planning.planner import plan_task
+from stand_in_arm import LINKS, Q0, QF, TASK
 
-LINKS = (LinkCapsule("shoulder", "elbow", 0.06), LinkCapsule("elbow", "wrist", 0.05), LinkCapsule("wrist", "flange", 0.04))
-Q0 = np.array([-1.0, 0.6, 0.0, -1.2, 0.0, 0.5, 0.0])
-QF = np.array([1.0, 0.6, 0.0, -1.2, 0.0, 0.5, 0.0])
 SETTINGS = AvoidanceSettings(n_samples=41)
 
 
@@ -102,11 +99,10 @@ def test_alg1_skips_the_ruled_out_round_and_returns_the_same_plan(arm, basis):
 
 def test_the_last_round_is_solved_even_when_ruled_out(arm, basis):
     obstacles = _scene(arm, basis, -0.05)
-    task = TaskConfig(q0_rad=tuple(Q0), q_fin_rad=tuple(QF), duration_s=2.0)
-    res = plan_task(task, obstacles, basis, arm, PlannerConfig(n_samples=41, max_components=1), LINKS)
+    res = plan_task(TASK, obstacles, basis, arm, PlannerConfig(n_samples=41, max_components=1), LINKS)
     assert res.skipped_rounds == () and [r.n_components for r in res.rounds] == [1]
     assert res.status == "infeasible" and "endpoint error" in res.message
-    res = plan_task(task, obstacles, basis, arm, dataclasses.replace(PlannerConfig(n_samples=41), max_components=3), LINKS)
+    res = plan_task(TASK, obstacles, basis, arm, dataclasses.replace(PlannerConfig(n_samples=41), max_components=3), LINKS)
     assert [r.n_components for r in res.skipped_rounds] == [1] and res.rounds[0].n_components == 2
     s = res.summary()["skipped_rounds"]
     assert s[0]["components"] == 1 and s[0]["clearance_bound_m"] < 0.03 and s[0]["endpoint_tol_rad"] == 1e-3
