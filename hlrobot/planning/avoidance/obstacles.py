@@ -165,6 +165,8 @@ class Obstacle:
 
     def _segment_argmin(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """Golden-section search of the convex sdf along each segment (subclasses may do it in closed form)."""
+        if _compiled and self._kernel_kind is not None:
+            return self._compiled_argmin(self._kernel_kind, self._kernel_size(), a, b)
         # search in the local frame with the value-only sdf: half the work of the world-frame call
         a = (a - self.center_m) @ self.rotation
         ab = (b - self.center_m) @ self.rotation - a
@@ -309,11 +311,6 @@ class Cylinder(Obstacle):
     def _kernel_size(self) -> np.ndarray:
         return np.array([self.radius_m, self.length_m, 0.0])
 
-    def _segment_argmin(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        if not _compiled:
-            return super()._segment_argmin(a, b)
-        return self._compiled_argmin(_segment_kernel.CYLINDER, self._kernel_size(), a, b)
-
     def _local_value(self, p: np.ndarray) -> np.ndarray:
         # sqrt(x^2 + y^2) rather than hypot (no overflow at metre scale; hypot costs ~20 ns in C)
         dr = np.sqrt(p[..., 0] * p[..., 0] + p[..., 1] * p[..., 1]) - self.radius_m
@@ -351,11 +348,6 @@ class Box(Obstacle):
 
     def _kernel_size(self) -> np.ndarray:
         return np.asarray(self.size_m, dtype=float)
-
-    def _segment_argmin(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        if not _compiled:
-            return super()._segment_argmin(a, b)
-        return self._compiled_argmin(_segment_kernel.BOX, self._kernel_size(), a, b)
 
     def _local_value(self, p: np.ndarray) -> np.ndarray:
         q = np.abs(p) - self._half
