@@ -122,7 +122,8 @@ def run_demo(opts: DemoOptions, say: Callable[[str], None] = print, progress=Non
     with Progress(f"[1/4] planning {opts.task} (Alg. 1)") as p:
         refs = plan_task_references(cfg, opts.task, opts.scene, allow_infeasible=True)
         plan = refs.summary["plan"]
-        p.done(f"{plan['status']}, {plan['components_enrolled']} fPCs, clearance {plan['min_clearance_m']}, {plan['solve_time_s']:.2f} s")
+        clear = "none (no obstacles)" if plan["min_clearance_m"] is None else f"{plan['min_clearance_m']:.4f} m"
+        p.done(f"{plan['status']}, {plan['components_enrolled']} fPCs, clearance {clear}, {plan['solve_time_s']:.2f} s")
     plan["clearance_margin_m"] = cfg.planner.clearance_margin_m
 
     # the emulator's scene: the obstacles placed and scaled like the motion
